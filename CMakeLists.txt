@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(icedrill VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ICEDRILL_WERROR "Treat compiler warnings as errors" OFF)
+option(ICEDRILL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ICEDRILL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ICEDRILL_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(ICEDRILL_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(MPI COMPONENTS CXX)
+
+# Common warning and sanitizer flags, applied to every icedrill target through this interface.
+add_library(icedrill_options INTERFACE)
+target_compile_options(icedrill_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${ICEDRILL_WERROR}>:-Werror>)
+if(ICEDRILL_NATIVE)
+  target_compile_options(icedrill_options INTERFACE -march=native)
+endif()
+if(ICEDRILL_SANITIZE)
+  target_compile_options(icedrill_options INTERFACE -fsanitize=address,undefined
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(icedrill_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+set(ICEDRILL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(doe)
+add_subdirectory(surrogate)
+add_subdirectory(engine)
+add_subdirectory(diagnose)
+add_subdirectory(apps)
+
+if(ICEDRILL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(ICEDRILL_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,15 @@
+# icedrill_core: see DESIGN.md for what this module owns. Sources are picked up from src/ so
+# that adding a file (a new heat term, a new design type) needs no edit here.
+file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(core_sources)
+  add_library(icedrill_core STATIC ${core_sources})
+else()
+  add_library(icedrill_core INTERFACE)
+endif()
+get_target_property(_type icedrill_core TYPE)
+if(_type STREQUAL "INTERFACE_LIBRARY")
+  target_include_directories(icedrill_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+else()
+  target_include_directories(icedrill_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(icedrill_core PUBLIC nlohmann_json::nlohmann_json PRIVATE icedrill_options)
+endif()

@@ -1,0 +1,15 @@
+# icedrill_diagnose: see DESIGN.md for what this module owns. Sources are picked up from src/ so
+# that adding a file (a new heat term, a new design type) needs no edit here.
+file(GLOB_RECURSE diagnose_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(diagnose_sources)
+  add_library(icedrill_diagnose STATIC ${diagnose_sources})
+else()
+  add_library(icedrill_diagnose INTERFACE)
+endif()
+get_target_property(_type icedrill_diagnose TYPE)
+if(_type STREQUAL "INTERFACE_LIBRARY")
+  target_include_directories(icedrill_diagnose INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+else()
+  target_include_directories(icedrill_diagnose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(icedrill_diagnose PUBLIC icedrill_core icedrill_surrogate icedrill_engine Eigen3::Eigen PRIVATE GSL::gsl PRIVATE icedrill_options)
+endif()

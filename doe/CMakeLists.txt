@@ -1,0 +1,15 @@
+# icedrill_doe: see DESIGN.md for what this module owns. Sources are picked up from src/ so
+# that adding a file (a new heat term, a new design type) needs no edit here.
+file(GLOB_RECURSE doe_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(doe_sources)
+  add_library(icedrill_doe STATIC ${doe_sources})
+else()
+  add_library(icedrill_doe INTERFACE)
+endif()
+get_target_property(_type icedrill_doe TYPE)
+if(_type STREQUAL "INTERFACE_LIBRARY")
+  target_include_directories(icedrill_doe INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+else()
+  target_include_directories(icedrill_doe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(icedrill_doe PUBLIC icedrill_core Eigen3::Eigen PRIVATE GSL::gsl PRIVATE icedrill_options)
+endif()

@@ -1,0 +1,15 @@
+# icedrill_engine: see DESIGN.md for what this module owns. Sources are picked up from src/ so
+# that adding a file (a new heat term, a new design type) needs no edit here.
+file(GLOB_RECURSE engine_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(engine_sources)
+  add_library(icedrill_engine STATIC ${engine_sources})
+else()
+  add_library(icedrill_engine INTERFACE)
+endif()
+get_target_property(_type icedrill_engine TYPE)
+if(_type STREQUAL "INTERFACE_LIBRARY")
+  target_include_directories(icedrill_engine INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+else()
+  target_include_directories(icedrill_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(icedrill_engine PUBLIC icedrill_core Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE HDF5::HDF5 PRIVATE icedrill_options)
+endif()

@@ -1,0 +1,15 @@
+# icedrill_surrogate: see DESIGN.md for what this module owns. Sources are picked up from src/ so
+# that adding a file (a new heat term, a new design type) needs no edit here.
+file(GLOB_RECURSE surrogate_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(surrogate_sources)
+  add_library(icedrill_surrogate STATIC ${surrogate_sources})
+else()
+  add_library(icedrill_surrogate INTERFACE)
+endif()
+get_target_property(_type icedrill_surrogate TYPE)
+if(_type STREQUAL "INTERFACE_LIBRARY")
+  target_include_directories(icedrill_surrogate INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+else()
+  target_include_directories(icedrill_surrogate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(icedrill_surrogate PUBLIC icedrill_core Eigen3::Eigen PRIVATE GSL::gsl PRIVATE icedrill_options)
+endif()

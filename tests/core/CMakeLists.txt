@@ -1,0 +1,1 @@
+icedrill_module_tests(core icedrill_core)

@@ -1,0 +1,1 @@
+icedrill_module_tests(diagnose icedrill_diagnose)

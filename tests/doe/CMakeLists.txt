@@ -1,0 +1,1 @@
+icedrill_module_tests(doe icedrill_doe)

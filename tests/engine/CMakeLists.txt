@@ -1,0 +1,1 @@
+icedrill_module_tests(engine icedrill_engine)

@@ -1,0 +1,72 @@
+// Runs the icedrill binary from a test and captures exit code, stdout and stderr, so that
+// command-line contracts (exit code 2, one error line, no output file) are tested for real.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace icedrill::testing {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A fresh, empty temporary folder for one test.
+inline std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("icedrill-test-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// `args` is appended to the binary's path as shell words (quote them yourself).
+inline CliResult run_cli(const std::string& args, const std::string& stdin_text = "") {
+  static int counter = 0;
+  auto dir = std::filesystem::temp_directory_path() /
+             ("icedrill-cli-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::create_directories(dir);
+  const auto out = dir / "out", err = dir / "err", in = dir / "in";
+  {
+    std::ofstream f(in);
+    f << stdin_text;
+  }
+  const std::string cmd = std::string("'") + ICEDRILL_BIN + "' " + args + " <'" + in.string() +
+                          "' >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
+// Counts the lines of a string (a trailing newline does not start a new line).
+inline int line_count(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  if (!s.empty() && s.back() != '\n') ++n;
+  return n;
+}
+
+inline std::string source_path(const std::string& rel) {
+  return std::string(ICEDRILL_SOURCE_DIR) + "/" + rel;
+}
+
+}  // namespace icedrill::testing
