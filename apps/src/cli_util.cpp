@@ -16,7 +16,9 @@ void write_output(const std::string& path, std::string_view content) {
   core::write_file_atomic(path, content);
 }
 
-void print_json(const core::Json& value) { std::cout << value.dump(2) << "\n"; }
+void print_json(const core::Json& value) {
+  std::cout << value.dump(2) << "\n";
+}
 
 void set_examples(CLI::App& app, const std::string& examples) {
   app.footer("\nExamples:\n" + examples);

@@ -17,8 +17,8 @@ std::size_t CsvTable::column(std::string_view name) const {
   if (auto i = find_column(name)) return *i;
   std::string cols;
   for (const auto& h : header) cols += (cols.empty() ? "" : ", ") + h;
-  throw InputError("column '" + std::string(name) + "' not found", source + " (columns: " + cols + ")",
-                   "check the column name");
+  throw InputError("column '" + std::string(name) + "' not found",
+                   source + " (columns: " + cols + ")", "check the column name");
 }
 
 std::string CsvTable::where(std::size_t row) const {
@@ -139,8 +139,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
   }
   for (std::size_t r = 1; r < records.size(); ++r) {
     if (records[r].size() != table.header.size()) {
-      throw InputError("row has " + std::to_string(records[r].size()) + " fields but the header has " +
-                           std::to_string(table.header.size()),
+      throw InputError("row has " + std::to_string(records[r].size()) +
+                           " fields but the header has " + std::to_string(table.header.size()),
                        source + ":" + std::to_string(lines[r]), "give every row the same columns");
     }
     table.rows.push_back(std::move(records[r]));
@@ -149,7 +149,9 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
   return table;
 }
 
-CsvTable read_csv(const std::string& path) { return parse_csv(read_text_file(path), path); }
+CsvTable read_csv(const std::string& path) {
+  return parse_csv(read_text_file(path), path);
+}
 
 std::string csv_escape(std::string_view f) {
   bool needs = f.find_first_of(",\"\n\r") != std::string_view::npos ||

@@ -32,7 +32,9 @@ Json parse_json(std::string_view text, const std::string& source) {
   }
 }
 
-Json read_json_file(const std::string& path) { return parse_json(read_text_file(path), path); }
+Json read_json_file(const std::string& path) {
+  return parse_json(read_text_file(path), path);
+}
 
 void check_schema_version(const Json& obj, int supported, const std::string& source) {
   if (!obj.is_object()) {
@@ -59,8 +61,7 @@ void check_known_keys(const Json& obj, std::initializer_list<std::string_view> a
     if (!ok) {
       std::string list;
       for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw InputError("unknown key \"" + it.key() + "\"", where,
-                       "allowed keys are: " + list);
+      throw InputError("unknown key \"" + it.key() + "\"", where, "allowed keys are: " + list);
     }
   }
 }

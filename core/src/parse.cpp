@@ -12,8 +12,8 @@ namespace icedrill::core {
 std::string trim(std::string_view text) {
   std::size_t b = 0, e = text.size();
   while (b < e && (text[b] == ' ' || text[b] == '\t' || text[b] == '\r' || text[b] == '\n')) ++b;
-  while (e > b && (text[e - 1] == ' ' || text[e - 1] == '\t' || text[e - 1] == '\r' ||
-                   text[e - 1] == '\n'))
+  while (e > b &&
+         (text[e - 1] == ' ' || text[e - 1] == '\t' || text[e - 1] == '\r' || text[e - 1] == '\n'))
     --e;
   return std::string(text.substr(b, e - b));
 }
@@ -52,8 +52,8 @@ std::vector<std::string> split(std::string_view text, char sep) {
   std::size_t start = 0;
   while (true) {
     std::size_t pos = text.find(sep, start);
-    out.push_back(trim(text.substr(start, pos == std::string_view::npos ? std::string_view::npos
-                                                                         : pos - start)));
+    out.push_back(trim(
+        text.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start)));
     if (pos == std::string_view::npos) break;
     start = pos + 1;
   }

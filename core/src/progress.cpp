@@ -7,7 +7,9 @@
 
 namespace icedrill::core {
 
-bool Progress::stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
+bool Progress::stderr_is_terminal() {
+  return ::isatty(STDERR_FILENO) == 1;
+}
 
 std::string format_duration(double s) {
   char buf[64];

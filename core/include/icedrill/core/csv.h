@@ -14,7 +14,7 @@ class CsvTable {
  public:
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  std::string source = "<memory>";  // file name used in error messages
+  std::string source = "<memory>";     // file name used in error messages
   std::vector<std::size_t> row_lines;  // 1-based line where each row starts (parsed tables)
 
   // Index of a column, or nullopt.
