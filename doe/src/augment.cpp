@@ -209,6 +209,26 @@ Design fold_over(const Design& d, std::optional<std::size_t> factor, const Augme
     throw InputError("fold-over factor index out of range", "design augment --foldover",
                      "name a factor of the factors file");
   }
+  const auto pts = factorial_points(d);
+  if (d.factors.size() <= 20) {
+    // A fold-over only helps if it flips the sign of some defining word; otherwise it
+    // repeats the same fraction (e.g. all signs switched in a resolution IV design).
+    const auto a = alias_structure_of_points(pts, d.factors.size());
+    bool flips = a.defining_relation.empty();
+    for (const auto& w : a.defining_relation) {
+      const std::string letters = w[0] == '-' ? w.substr(1) : w;
+      const bool odd = letters.size() % 2 == 1;
+      const bool has = factor && letters.find(factor_letter(*factor)) != std::string::npos;
+      flips = flips || (factor ? has : odd);
+    }
+    if (!flips) {
+      throw InputError(
+          "this fold-over repeats the same runs: no word of the defining relation changes sign",
+          "design augment --foldover",
+          factor ? "fold over on a factor that appears in the defining relation"
+                 : "fold over on one factor instead (--foldover-factor NAME)");
+    }
+  }
   std::vector<Run> added;
   for (const auto& r : d.runs) {
     if (r.type != PointType::kFactorial) continue;

@@ -67,8 +67,16 @@ AliasStructure structure_from_words(std::vector<SignedWord> words, std::size_t k
     a.aliases.push_back({word_name(effect), names});
   };
   for (std::size_t i = 0; i < k; ++i) list(1U << i);
+  // A two-factor interaction already listed as an alias of an earlier one (AB = CD) is not
+  // repeated (CD = AB).
+  std::vector<std::uint32_t> shown;
   for (std::size_t i = 0; i < k; ++i) {
-    for (std::size_t j = i + 1; j < k; ++j) list((1U << i) | (1U << j));
+    for (std::size_t j = i + 1; j < k; ++j) {
+      const std::uint32_t e = (1U << i) | (1U << j);
+      if (std::find(shown.begin(), shown.end(), e) != shown.end()) continue;
+      for (const auto& w : words) shown.push_back(e ^ w.word);
+      list(e);
+    }
   }
   return a;
 }

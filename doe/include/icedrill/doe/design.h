@@ -34,7 +34,8 @@ struct AliasStructure {
   std::vector<std::string> generators;         // "D=ABC", "E=-AB"
   std::vector<std::string> defining_relation;  // words with sign: "ABCD", "-ABE"
   int resolution = 0;                          // 0: no aliasing (full factorial)
-  // Each main effect and two-factor interaction with its aliases up to `max_order` letters.
+  // Each main effect and two-factor interaction (one of each alias chain) with its aliases of
+  // up to `max_order` letters.
   std::vector<std::pair<std::string, std::vector<std::string>>> aliases;
   int max_order = 3;
 };
