@@ -63,9 +63,10 @@ double sq_dist(const std::vector<double>& a, const std::vector<double>& b) {
 
 // Morris & Mitchell (1995): minimising phi_p = sum d^-p over pairs approaches maximin as p
 // grows while staying smooth enough for a local search. p = 20 on stratum-unit distances.
-constexpr double kHalfP = 10.0;
+// d^-20 = (d^2)^-10, by repeated squaring (std::pow dominates the search otherwise).
 double term(double d2) {
-  return std::pow(d2, -kHalfP);
+  const double x2 = d2 * d2, x4 = x2 * x2, x8 = x4 * x4;
+  return 1.0 / (x8 * x2);
 }
 
 // Greedy search over column swaps (which keep the Latin property): propose swapping column c

@@ -46,6 +46,7 @@ TEST(LatinHypercube, EveryStratumOnce) {
         o.runs = static_cast<int>(n);
         o.method = method;
         o.seed = 1000 + n + k;
+        o.iterations = 2000;  // the Latin property holds after any number of swaps
         expect_latin(latin_hypercube(coded_factors(k), o), n, k);
         o.centered = true;
         expect_latin(latin_hypercube(coded_factors(k), o), n, k);
