@@ -1,6 +1,7 @@
 #include "icedrill/doe/factors.h"
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "icedrill/core/error.h"
@@ -14,8 +15,9 @@ using core::InputError;
 using core::Json;
 
 std::string fmt(double v) {
-  Json j = v;
-  return j.dump();
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
 }
 
 // Names become CSV column names and terms in model formulas (Kp*Cp), so they are kept to
