@@ -29,10 +29,19 @@ Json parse_json(std::string_view text, const std::string& source) {
     throw InputError("malformed JSON (" + detail + ")",
                      source + ":" + std::to_string(line) + ":" + std::to_string(col),
                      "fix the JSON syntax there");
+  } catch (const Json::out_of_range& e) {
+    // nlohmann reports a number beyond the range of a double (1e999) this way, without a
+    // position; it is still bad input, not an internal failure.
+    std::string detail = e.what();
+    if (auto pos = detail.find("] "); pos != std::string::npos) detail = detail.substr(pos + 2);
+    throw InputError("malformed JSON (" + detail + ")", source,
+                     "give numbers within the range of a double (about 1.8e308)");
   }
 }
 
-Json read_json_file(const std::string& path) { return parse_json(read_text_file(path), path); }
+Json read_json_file(const std::string& path) {
+  return parse_json(read_text_file(path), path);
+}
 
 void check_schema_version(const Json& obj, int supported, const std::string& source) {
   if (!obj.is_object()) {
@@ -59,8 +68,7 @@ void check_known_keys(const Json& obj, std::initializer_list<std::string_view> a
     if (!ok) {
       std::string list;
       for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw InputError("unknown key \"" + it.key() + "\"", where,
-                       "allowed keys are: " + list);
+      throw InputError("unknown key \"" + it.key() + "\"", where, "allowed keys are: " + list);
     }
   }
 }

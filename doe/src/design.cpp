@@ -217,6 +217,21 @@ std::string summary(const Design& design) {
     s << "method " << design.lhs_method << ", smallest pairwise distance "
       << format_number(*design.lhs_min_distance) << " (coded units)\n";
   }
+  if (design.details.contains("center_cube") &&
+      (design.block_count() > 1 || design.alpha_rule == "orthogonal-blocking")) {
+    s << "centre points: " << design.details["center_cube"].dump() << " in the cube block, "
+      << design.details["center_star"].dump() << " in the star block\n";
+  }
+  for (std::size_t f = 0; f < design.factors.size(); ++f) {
+    const Factor& x = design.factors[f];
+    s << "  " << x.name << (x.unit.empty() ? "" : " [" + x.unit + "]") << ": "
+      << format_number(x.low) << " .. " << format_number(x.high) << " at coded -1 .. +1";
+    if (design.alpha && design.ccd_type != "inscribed" && *design.alpha != 1.0) {
+      s << "; " << format_number(tidy(x.to_actual(-*design.alpha))) << " .. "
+        << format_number(tidy(x.to_actual(*design.alpha))) << " at -alpha .. +alpha";
+    }
+    s << "\n";
+  }
   s << "run order: "
     << (design.randomized ? "randomised (seed " + std::to_string(design.seed.value_or(0)) + ")"
                           : std::string("standard order"))

@@ -85,6 +85,13 @@ Factor parse_one(const Json& f, std::size_t i, bool have_default_alpha, double d
       throw InputError("\"alpha\" given with low/high", named,
                        "\"alpha\" belongs to the axial_low/axial_high form; remove it");
     }
+    for (const char* key : {"low", "high"}) {
+      if (!f.contains(key)) {
+        throw InputError(std::string("missing field \"") + key + "\"", named,
+                         std::string("give \"") + key + "\": the actual value at coded " +
+                             (key[0] == 'l' ? "-1" : "+1"));
+      }
+    }
     out.low = core::require_number(f, "low", named);
     out.high = core::require_number(f, "high", named);
     if (!(out.low < out.high)) {
@@ -92,6 +99,13 @@ Factor parse_one(const Json& f, std::size_t i, bool have_default_alpha, double d
                        named, "give low < high (actual values at coded -1 and +1)");
     }
   } else {
+    for (const char* key : {"axial_low", "axial_high"}) {
+      if (!f.contains(key)) {
+        throw InputError(std::string("missing field \"") + key + "\"", named,
+                         std::string("give \"") + key + "\": the actual value at coded " +
+                             (key[6] == 'l' ? "-alpha" : "+alpha"));
+      }
+    }
     const double alow = core::require_number(f, "axial_low", named);
     const double ahigh = core::require_number(f, "axial_high", named);
     if (!(alow < ahigh)) {

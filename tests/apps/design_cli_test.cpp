@@ -185,6 +185,8 @@ TEST_F(DesignCli, FactorFileErrors) {
        "unsupported schema_version 7"},
       {R"({"schema_version": 1, "factors": [{"name": "A", "low": 0, "high": 1, "units": "K"}]})",
        "unknown key \"units\""},
+      {R"({"schema_version": 1, "factors": [{"name": "A", "low": 0, "high": 1e999}]})",
+       "number overflow"},
   };
   int i = 0;
   for (const auto& c : cases) {
