@@ -118,6 +118,10 @@ Design central_composite(const std::vector<Factor>& factors, const CcdOptions& o
 
   // The cube: full, or a fraction of resolution V or more so that the two-factor
   // interactions of the quadratic model stay apart from each other and the main effects.
+  if (!o.generators.empty() && o.resolution > 0) {
+    throw InputError("both --generators and --resolution given", "command line",
+                     "give one of them");
+  }
   std::vector<Generator> gens;
   if (!o.generators.empty()) {
     gens = parse_generators(o.generators, k, "command line --generators");

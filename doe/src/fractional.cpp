@@ -293,6 +293,10 @@ Design fractional_factorial(const std::vector<Factor>& factors, const Fractional
   }
   check_count(options.center, "--center", 0);
   check_count(options.replicates, "--replicates", 1);
+  if (!options.generators.empty() && options.resolution > 0) {
+    throw InputError("both --generators and --resolution given", "command line",
+                     "give one of them");
+  }
   std::vector<Generator> gens;
   if (!options.generators.empty()) {
     gens = parse_generators(options.generators, k, "command line --generators");

@@ -118,7 +118,9 @@ Design latin_hypercube(const std::vector<Factor>& factors, const LhsOptions& o) 
   std::vector<std::vector<double>> x;
   int iterations = 0;
   if (o.method == LhsMethod::kRandom) {
-    core::Rng rng(o.seed);
+    // A substream, not Rng(seed): the run order is shuffled with Rng(seed), and the same
+    // stream would tie the run order to the first factor's strata.
+    core::Rng rng = core::Rng::substream(o.seed, 0);
     x = random_lhs(n, k, o.centered, rng);
   } else {
     // Its own stream, so that "maximin beats random" compares two independent draws.
