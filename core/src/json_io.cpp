@@ -29,6 +29,13 @@ Json parse_json(std::string_view text, const std::string& source) {
     throw InputError("malformed JSON (" + detail + ")",
                      source + ":" + std::to_string(line) + ":" + std::to_string(col),
                      "fix the JSON syntax there");
+  } catch (const Json::out_of_range& e) {
+    // nlohmann reports a number beyond the range of a double (1e999) this way, without a
+    // position; it is still bad input, not an internal failure.
+    std::string detail = e.what();
+    if (auto pos = detail.find("] "); pos != std::string::npos) detail = detail.substr(pos + 2);
+    throw InputError("malformed JSON (" + detail + ")", source,
+                     "give numbers within the range of a double (about 1.8e308)");
   }
 }
 
