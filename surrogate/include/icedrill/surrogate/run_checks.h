@@ -1,0 +1,48 @@
+// Checks of individual runs after a fit, from general rules rather than knowledge of any one
+// dataset: high leverage, outlying externally studentised residuals, replicates that disagree
+// (exactly, for deterministic data, or beyond what pure error allows), identical responses at
+// different settings (a copied result), and pairs of runs whose exchange explains most of the
+// residual variation (swapped results). Each flag carries a reason a person can check.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "icedrill/surrogate/response_surface.h"
+
+namespace icedrill::surrogate {
+
+struct RunCheckOptions {
+  // Family-wise significance of each statistical check (Bonferroni over the runs or pairs it
+  // examines). 0.01 rather than 0.05: a flag says "this run may be wrong", so it should be rare
+  // on clean data.
+  double alpha = 0.01;
+  // |externally studentised residual| above this is an outlier; NaN = Bonferroni limit
+  // t(1 − alpha/(2n), n − p − 1).
+  double outlier_t = kNaN;
+  // Leverage above leverage_factor · p / n is high (Design-Expert uses 2× the average).
+  double leverage_factor = 2.0;
+  // The data comes from a deterministic simulator: replicates must agree exactly.
+  bool deterministic = false;
+  // Two responses count as identical when they differ by at most this fraction of the
+  // response's range (rounding of printed tables gives exact copies; 1e-12 excludes
+  // coincidences of continuous values).
+  double identical_tolerance = 1e-12;
+};
+
+struct RunFlag {
+  std::string run;   // label of the run
+  std::string kind;  // high_leverage, outlier, replicate_mismatch, identical_response,
+                     // swapped_responses
+  std::string message;
+};
+
+// `other` holds the table's other responses (n × m, may have 0 columns) and `other_names`
+// their names: a copied result usually copies every response of the row.
+std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOptions& options,
+                                const Eigen::MatrixXd& other = Eigen::MatrixXd(),
+                                const std::vector<std::string>& other_names = {});
+
+}  // namespace icedrill::surrogate

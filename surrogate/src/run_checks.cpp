@@ -1,0 +1,247 @@
+#include "icedrill/surrogate/run_checks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include <gsl/gsl_cdf.h>
+
+namespace icedrill::surrogate {
+namespace {
+
+std::string fmt(double v, int digits = 4) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.*g", digits, v);
+  return b;
+}
+
+std::string run_list(const RsmData& d, const std::vector<int>& idx) {
+  std::string s;
+  for (int i : idx) s += (s.empty() ? "" : ", ") + d.runs[i];
+  return s;
+}
+
+std::string setting(const RsmData& d, int i) {
+  std::string s;
+  for (std::size_t j = 0; j < d.factors.size(); ++j) {
+    s += (s.empty() ? "" : ", ") + d.factors[j].name + "=" +
+         fmt(d.actual(i, static_cast<Eigen::Index>(j)), 6);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOptions& o,
+                                const Eigen::MatrixXd& other,
+                                const std::vector<std::string>& other_names) {
+  std::vector<RunFlag> flags;
+  const RsmData& d = fit.data();
+  const LeastSquares& ls = fit.least_squares();
+  const int n = ls.n, p = ls.p;
+  const auto diag = fit.diagnostics();
+  const double yrange = d.y.maxCoeff() - d.y.minCoeff();
+  const double same_tol = o.identical_tolerance * std::max(yrange, 1e-300);
+  auto same = [&](double a, double b) { return std::abs(a - b) <= same_tol; };
+
+  // Leverage.
+  const double hlim = o.leverage_factor * p / n;
+  for (int i = 0; i < n; ++i) {
+    const double h = ls.leverage(i);
+    if (h >= 1.0 - 1e-9) {
+      flags.push_back({d.runs[i], "high_leverage",
+                       "leverage 1: the model passes through this run exactly, so its residual "
+                       "cannot be checked; add runs near " +
+                           setting(d, i)});
+    } else if (h > hlim && hlim < 1.0) {
+      flags.push_back({d.runs[i], "high_leverage",
+                       "leverage " + fmt(h) + " exceeds " + fmt(o.leverage_factor) +
+                           "·p/n = " + fmt(hlim) + ": this run alone determines part of the fit"});
+    }
+  }
+
+  // Outliers by the externally studentised residual.
+  const double df_ext = n - p - 1;
+  double tlim = o.outlier_t;
+  if (!std::isfinite(tlim) && df_ext > 0) tlim = gsl_cdf_tdist_Qinv(o.alpha / (2.0 * n), df_ext);
+  if (std::isfinite(tlim)) {
+    for (int i = 0; i < n; ++i) {
+      const double t = diag[i].student_external;
+      if (std::isfinite(t) && std::abs(t) > tlim) {
+        flags.push_back({d.runs[i], "outlier",
+                         "externally studentised residual " + fmt(t, 3) + " beyond ±" +
+                             fmt(tlim, 3) + " (Bonferroni limit at alpha " + fmt(o.alpha) +
+                             " over " + std::to_string(n) + " runs); observed " + fmt(d.y(i), 6) +
+                             ", fitted " + fmt(ls.fitted(i), 6)});
+      }
+    }
+  }
+
+  // Replicates.
+  const auto& groups = fit.replicate_groups();
+  int n_rep = 0;
+  for (const auto& g : groups) n_rep += static_cast<int>(g.size());
+  auto group_ss = [&](const std::vector<int>& g, int skip) {
+    double m = 0, c = 0;
+    for (int i : g)
+      if (i != skip) m += d.y(i), ++c;
+    if (c == 0) return 0.0;
+    m /= c;
+    double ss = 0;
+    for (int i : g)
+      if (i != skip) ss += (d.y(i) - m) * (d.y(i) - m);
+    return ss;
+  };
+  for (const auto& g : groups) {
+    const std::string where = "replicates at " + setting(d, g[0]);
+    // Most frequent value among the group (exact agreement).
+    std::vector<int> best;
+    for (int i : g) {
+      std::vector<int> agree;
+      for (int j : g)
+        if (same(d.y(i), d.y(j))) agree.push_back(j);
+      if (agree.size() > best.size()) best = agree;
+    }
+    const bool majority = best.size() >= 2 && best.size() * 2 > g.size();
+    if (majority && best.size() < g.size()) {
+      // All but a minority agree exactly: the others cannot be noise of a process whose
+      // replicates reproduce to the last digit.
+      for (int i : g) {
+        if (same(d.y(i), d.y(best[0]))) continue;
+        flags.push_back({d.runs[i], "replicate_mismatch",
+                         "inconsistent replicate: " + d.response + " = " + fmt(d.y(i), 6) +
+                             " but runs " + run_list(d, best) + " at the same settings (" +
+                             setting(d, g[0]) + ") all give exactly " + fmt(d.y(best[0]), 6)});
+      }
+      continue;
+    }
+    if (o.deterministic) {
+      bool all_same = best.size() == g.size();
+      if (!all_same) {
+        for (int i : g) {
+          flags.push_back(
+              {d.runs[i], "replicate_mismatch",
+               "replicates disagree although the data is declared deterministic: " + d.response +
+                   " = " + fmt(d.y(i), 6) + " among runs " + run_list(d, g) + " (" + where + ")"});
+        }
+      }
+      continue;
+    }
+    // Noisy data: each replicate against the others, with pure error from the rest.
+    double ss_pe_total = 0, df_pe_total = 0;
+    for (const auto& h : groups) {
+      ss_pe_total += group_ss(h, -1);
+      df_pe_total += static_cast<double>(h.size() - 1);
+    }
+    const double ng = static_cast<double>(g.size());
+    for (int i : g) {
+      const double ss_i = ss_pe_total - group_ss(g, -1) + group_ss(g, i);
+      const double df_i = df_pe_total - 1;
+      if (df_i <= 0 || ss_i <= 0) continue;
+      double m = 0;
+      for (int j : g)
+        if (j != i) m += d.y(j);
+      m /= ng - 1;
+      const double dev = d.y(i) - m;
+      const double t = dev / std::sqrt(ss_i / df_i * (1.0 + 1.0 / (ng - 1)));
+      const double lim = gsl_cdf_tdist_Qinv(o.alpha / (2.0 * n_rep), df_i);
+      if (std::abs(t) > lim) {
+        flags.push_back({d.runs[i], "replicate_mismatch",
+                         "replicate differs from the other replicates (" + where + ") by " +
+                             fmt(dev, 4) + ", t = " + fmt(t, 3) + " against pure error of the " +
+                             "other replicates (limit ±" + fmt(lim, 3) + ")"});
+      }
+    }
+  }
+
+  // Identical responses at different settings.
+  const auto all_groups = group_identical_rows(fit.coded());
+  std::vector<int> setting_of(n, -1);
+  for (std::size_t g = 0; g < all_groups.size(); ++g)
+    for (int i : all_groups[g]) setting_of[i] = static_cast<int>(g);
+  std::vector<bool> done(n, false);
+  for (int i = 0; i < n; ++i) {
+    if (done[i]) continue;
+    std::vector<int> cluster;
+    for (int j = i; j < n; ++j) {
+      if (!same(d.y(i), d.y(j))) continue;
+      bool all_other_same = true;
+      for (Eigen::Index c = 0; c < other.cols(); ++c) {
+        const double r = other.col(c).maxCoeff() - other.col(c).minCoeff();
+        if (std::abs(other(i, c) - other(j, c)) > o.identical_tolerance * std::max(r, 1e-300))
+          all_other_same = false;
+      }
+      if (all_other_same) cluster.push_back(j);
+    }
+    for (int j : cluster) done[j] = true;
+    std::map<int, std::vector<int>> by_setting;
+    for (int j : cluster) by_setting[setting_of[j]].push_back(j);
+    if (by_setting.size() < 2) continue;
+    // The setting with most runs owns the value; a tie leaves every run in doubt.
+    std::size_t most = 0;
+    int owner = -1, ties = 0;
+    for (const auto& [s, runs] : by_setting) {
+      if (runs.size() > most)
+        most = runs.size(), owner = s, ties = 1;
+      else if (runs.size() == most)
+        ++ties;
+    }
+    std::string also;
+    for (Eigen::Index c = 0; c < other.cols(); ++c)
+      also += (also.empty() ? " (and " : ", ") + other_names[c] + " = " + fmt(other(i, c), 6);
+    if (!also.empty()) also += ")";
+    for (const auto& [s, runs] : by_setting) {
+      if (ties == 1 && s == owner) continue;
+      for (int j : runs) {
+        std::vector<int> others;
+        for (int q : cluster)
+          if (setting_of[q] != s) others.push_back(q);
+        flags.push_back({d.runs[j], "identical_response",
+                         "response identical to another setting's: " + d.response + " = " +
+                             fmt(d.y(j), 6) + also + " exactly as run(s) " + run_list(d, others) +
+                             " at different settings (" + setting(d, others[0]) +
+                             "); a copied or mis-assigned result?"});
+      }
+    }
+  }
+
+  // Swapped responses: exchanging y_i and y_j changes the residuals by c·(m_i − m_j), with
+  // M = I − H and c = y_j − y_i, so the new SSE is known in closed form for every pair.
+  if (ls.df_resid() > 1 && ls.sse > 0) {
+    const Eigen::MatrixXd H = fit.model_matrix() * ls.xtx_inv * fit.model_matrix().transpose();
+    const double df = ls.df_resid();
+    const double pairs = 0.5 * n * (n - 1);
+    double best_sse = ls.sse;
+    int bi = -1, bj = -1;
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j) {
+        if (setting_of[i] == setting_of[j]) continue;
+        const double c = d.y(j) - d.y(i);
+        const double mii = 1 - H(i, i), mjj = 1 - H(j, j), mij = -H(i, j);
+        const double sse =
+            ls.sse + 2 * c * (ls.residuals(i) - ls.residuals(j)) + c * c * (mii + mjj - 2 * mij);
+        if (sse < best_sse) best_sse = sse, bi = i, bj = j;
+      }
+    }
+    if (bi >= 0) {
+      // Treat the exchange as one extra degree of freedom (conservative: a free shift would
+      // fit at least as well) and require it to remove at least half of the residual SS.
+      const double sse_new = std::max(best_sse, 0.0);
+      const double f = (ls.sse - sse_new) / (sse_new / (df - 1));
+      const double pval = sse_new > 0 ? gsl_cdf_fdist_Q(f, 1, df - 1) : 0.0;
+      if (pval < o.alpha / pairs && sse_new < 0.5 * ls.sse) {
+        const std::string msg = "exchanging the responses of runs " + d.runs[bi] + " and " +
+                                d.runs[bj] + " lowers the residual SS from " + fmt(ls.sse) +
+                                " to " + fmt(sse_new) + " (F = " + fmt(f, 3) +
+                                ", p = " + fmt(pval, 2) + ", Bonferroni over " + fmt(pairs, 6) +
+                                " pairs); were their results swapped?";
+        flags.push_back({d.runs[bi], "swapped_responses", msg});
+        flags.push_back({d.runs[bj], "swapped_responses", msg});
+      }
+    }
+  }
+  return flags;
+}
+
+}  // namespace icedrill::surrogate

@@ -1,0 +1,117 @@
+// The seed paper's Table 4 (VALIDATION.md): run checks on the published data, and backward
+// elimination on the data with runs 10 and 14 exchanged giving the paper's Eqs. 3–4 terms.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "icedrill/surrogate/dataset.h"
+#include "icedrill/surrogate/reduction.h"
+#include "icedrill/surrogate/run_checks.h"
+#include "support/cli.h"
+
+namespace icedrill::surrogate {
+namespace {
+
+// The paper's coding: ±2 coded spans the table's ranges (rotatable CCD, α = 2).
+std::vector<FactorCoding> paper_coding() {
+  return {{"Kp", "W/(m K)", 50.5, 24.75},
+          {"Cp", "J/(kg K)", 600, 200},
+          {"Kg", "W/(m K)", 27.5, 11.25},
+          {"Cg", "J/(kg K)", 600, 100}};
+}
+
+LoadedData load(const std::string& file, const std::string& response) {
+  DataSelection sel;
+  sel.response = response;
+  sel.factor_columns = {"Kp", "Cp", "Kg", "Cg"};
+  sel.coding = paper_coding();
+  return select_data(core::read_csv(testing::source_path("examples/paper/" + file)), sel);
+}
+
+std::set<std::string> flagged_runs(const std::vector<RunFlag>& flags) {
+  std::set<std::string> s;
+  for (const auto& f : flags) s.insert(f.run);
+  return s;
+}
+
+class Table4Published : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Table4Published, FlagsRuns10And14WithReasonsNotRun11) {
+  auto ld = load("table4-as-published.csv", GetParam());
+  ResponseSurfaceFit fit(ld.data, parse_model("quadratic", ld.data.factor_names(), "test"));
+  const auto flags =
+      check_runs(fit, RunCheckOptions{}, ld.other_responses, ld.other_response_names);
+  for (const auto& f : flags) std::cerr << f.run << " " << f.kind << ": " << f.message << "\n";
+  const auto runs = flagged_runs(flags);
+  EXPECT_TRUE(runs.count("10"));
+  EXPECT_TRUE(runs.count("14"));
+  EXPECT_FALSE(runs.count("11"));
+  // The reasons: run 14 is an inconsistent replicate, run 10 copies another setting's values.
+  bool r14 = false, r10 = false;
+  for (const auto& f : flags) {
+    r14 = r14 || (f.run == "14" && f.kind == "replicate_mismatch");
+    r10 = r10 || (f.run == "10" && f.kind == "identical_response");
+  }
+  EXPECT_TRUE(r14);
+  EXPECT_TRUE(r10);
+}
+
+// VALIDATION.md's externally studentised residuals of the full quadratic (2 decimals).
+TEST(Table4, StudentisedResidualsOfThePublishedData) {
+  struct Want {
+    std::string response;
+    std::string run;
+    double t;
+  };
+  for (const auto& w : std::vector<Want>{{"sample", "10", -2.98},
+                                         {"bit", "10", -3.13},
+                                         {"sample", "14", 3.39},
+                                         {"bit", "14", 1.80},
+                                         {"bit", "11", 3.20}}) {
+    auto ld = load("table4-as-published.csv", w.response);
+    ResponseSurfaceFit fit(ld.data, parse_model("quadratic", ld.data.factor_names(), "test"));
+    for (const auto& d : fit.diagnostics()) {
+      if (d.run == w.run) {
+        EXPECT_NEAR(d.student_external, w.t, 0.005) << w.response << w.run;
+      }
+    }
+  }
+}
+
+struct Reduced {
+  std::string response;
+  std::vector<std::string> terms;
+  double r2;
+};
+
+class Table4Exchanged : public ::testing::TestWithParam<Reduced> {};
+
+TEST_P(Table4Exchanged, BackwardEliminationKeepsThePaperTerms) {
+  const auto& want = GetParam();
+  auto ld = load("table4-runs-10-14-exchanged.csv", want.response);
+  const auto names = ld.data.factor_names();
+  ReductionOptions o;
+  o.method = ReductionMethod::backward;
+  o.alpha_out = 0.10;
+  for (bool hierarchy : {false, true}) {
+    o.hierarchy = hierarchy;
+    auto r = reduce_model(ld.data, parse_model("quadratic", names, "test"), o);
+    auto kept = term_names(r.terms, names);
+    std::vector<std::string> expect = {"Intercept"};
+    expect.insert(expect.end(), want.terms.begin(), want.terms.end());
+    EXPECT_EQ(kept, expect) << "hierarchy " << hierarchy;
+    ResponseSurfaceFit fit(ld.data, r.terms);
+    // VALIDATION.md prints R² to 3 digits ("≈ 0.776").
+    EXPECT_NEAR(fit.statistics().r2, want.r2, 0.0005);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Responses, Table4Published, ::testing::Values("bit", "sample"));
+INSTANTIATE_TEST_SUITE_P(
+    Responses, Table4Exchanged,
+    ::testing::Values(Reduced{"bit", {"Kp", "Cp", "Kg", "Kp^2", "Kg^2"}, 0.776},
+                      Reduced{"sample", {"Kp", "Cp", "Kg", "Cg", "Kp:Cp", "Kp^2", "Cp^2"}, 0.969}));
+
+}  // namespace
+}  // namespace icedrill::surrogate
