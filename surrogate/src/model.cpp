@@ -249,6 +249,7 @@ core::Json Model::to_json() const {
   j["equation_actual"] = {{"terms", act_terms}, {"coefficients", act_vals}};
   j["summary"] = summary;
   j["provenance"] = provenance;
+  j["runs"] = runs;
   return j;
 }
 
@@ -332,6 +333,7 @@ Model Model::from_json(const core::Json& doc, const std::string& source) {
   }
   if (auto it = doc.find("summary"); it != doc.end()) m.summary = *it;
   if (auto it = doc.find("provenance"); it != doc.end()) m.provenance = *it;
+  if (auto it = doc.find("runs"); it != doc.end() && it->is_array()) m.runs = *it;
   return m;
 }
 

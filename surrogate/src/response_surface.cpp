@@ -90,13 +90,15 @@ LackOfFit ResponseSurfaceFit::lack_of_fit() const {
     for (int i : g) l.ss_pe += (data_.y(i) - m) * (data_.y(i) - m);
     l.df_pe += static_cast<double>(g.size() - 1);
   }
+  // Replicates that agree to rounding give ~1e-27 instead of 0; call that zero.
+  if (l.ss_pe <= 1e-14 * std::max(1.0, data_.y.squaredNorm())) l.ss_pe = 0.0;
   l.df_lof = ls_.df_resid() - l.df_pe;
   l.ss_lof = std::max(0.0, ls_.sse - l.ss_pe);
   if (l.df_pe <= 0) {
     l.reason = "no replicated settings, so there is no pure error to test lack of fit against";
   } else if (l.df_lof <= 0) {
     l.reason = "the model has as many terms as there are distinct settings";
-  } else if (l.ss_pe <= 1e-14 * std::max(1.0, data_.y.squaredNorm())) {
+  } else if (l.ss_pe == 0.0) {
     // Exact agreement of replicates (a deterministic simulator): F = x/0 is undefined.
     l.reason =
         "pure error is zero (replicates agree exactly, as from a deterministic simulator), so "
@@ -388,6 +390,16 @@ Model ResponseSurfaceFit::model() const {
   const auto s = statistics();
   m.summary = {{"n", s.n}, {"p", s.p}, {"r2", s.r2}, {"adj_r2", s.adj_r2}, {"std_dev", s.std_dev}};
   if (std::isfinite(s.pred_r2)) m.summary["pred_r2"] = s.pred_r2;
+  for (const auto& d : diagnostics()) {
+    core::Json r = {{"run", d.run},
+                    {"actual", d.actual},
+                    {"fitted", d.fitted},
+                    {"residual", d.residual},
+                    {"leverage", d.leverage}};
+    r["student_external"] =
+        std::isfinite(d.student_external) ? core::Json(d.student_external) : core::Json(nullptr);
+    m.runs.push_back(r);
+  }
   return m;
 }
 

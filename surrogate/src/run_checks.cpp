@@ -54,10 +54,13 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
                        "leverage 1: the model passes through this run exactly, so its residual "
                        "cannot be checked; add runs near " +
                            setting(d, i)});
-    } else if (h > hlim && hlim < 1.0) {
+    } else if (h > std::min(hlim, o.max_leverage)) {
       flags.push_back({d.runs[i], "high_leverage",
-                       "leverage " + fmt(h) + " exceeds " + fmt(o.leverage_factor) +
-                           "·p/n = " + fmt(hlim) + ": this run alone determines part of the fit"});
+                       "leverage " + fmt(h) + " exceeds " +
+                           (hlim < o.max_leverage ? fmt(o.leverage_factor) + "·p/n = " + fmt(hlim)
+                                                  : fmt(o.max_leverage)) +
+                           ": this run alone determines part of the fit, so an error in it "
+                           "would hardly show in its residual; check its result"});
     }
   }
 

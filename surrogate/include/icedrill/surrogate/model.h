@@ -57,6 +57,9 @@ class Model {
   DesignRegion region;
   core::Json provenance = core::Json::object();  // data file, its hash, icedrill version, ...
   core::Json summary = core::Json::object();     // fit statistics, for people reading the file
+  // Per-run fit data (run, actual, fitted, residual, leverage, student_external), so that
+  // predicted-vs-actual and residual plots can be drawn from the model file alone.
+  core::Json runs = core::Json::array();
 
   std::vector<std::string> factor_names() const;
   std::vector<std::string> term_names() const;

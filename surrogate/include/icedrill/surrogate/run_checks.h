@@ -22,8 +22,12 @@ struct RunCheckOptions {
   // |externally studentised residual| above this is an outlier; NaN = Bonferroni limit
   // t(1 − alpha/(2n), n − p − 1).
   double outlier_t = kNaN;
-  // Leverage above leverage_factor · p / n is high (Design-Expert uses 2× the average).
-  double leverage_factor = 2.0;
+  // Leverage above leverage_factor · p / n, or above max_leverage, is flagged. 2p/n (Belsley,
+  // Kuh & Welsch) flags the axial points of every small CCD, which are there by design; 3p/n
+  // (Velleman & Welsch's small-sample rule) and 0.9 (the residual keeps under a third of the
+  // run's error) leave designed points alone and catch runs that alone determine the fit.
+  double leverage_factor = 3.0;
+  double max_leverage = 0.9;
   // The data comes from a deterministic simulator: replicates must agree exactly.
   bool deterministic = false;
   // Two responses count as identical when they differ by at most this fraction of the
