@@ -31,6 +31,22 @@ std::string setting(const RsmData& d, int i) {
   return s;
 }
 
+// The largest power of ten (10^6 … 10^-12) that every value is a multiple of; the values'
+// rounding resolution. Continuous values give 0.
+double resolution(const Eigen::VectorXd& v) {
+  for (int e = 6; e >= -12; --e) {
+    const double q = std::pow(10.0, e);
+    bool ok = true;
+    for (Eigen::Index i = 0; i < v.size() && ok; ++i) {
+      const double r = v(i) / q;
+      // |r| ≤ 1e9 keeps the test meaningful: a double resolves 1e-6 of q there.
+      ok = std::abs(r) <= 1e9 && std::abs(r - std::round(r)) <= 1e-6;
+    }
+    if (ok) return q;
+  }
+  return 0.0;
+}
+
 }  // namespace
 
 std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOptions& o,
@@ -40,7 +56,6 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
   const RsmData& d = fit.data();
   const LeastSquares& ls = fit.least_squares();
   const int n = ls.n, p = ls.p;
-  const auto diag = fit.diagnostics();
   const double yrange = d.y.maxCoeff() - d.y.minCoeff();
   const double same_tol = o.identical_tolerance * std::max(yrange, 1e-300);
   auto same = [&](double a, double b) { return std::abs(a - b) <= same_tol; };
@@ -64,19 +79,37 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
     }
   }
 
-  // Outliers by the externally studentised residual.
-  const double df_ext = n - p - 1;
+  // Outliers by the externally studentised residual. When replicates agree exactly (a
+  // deterministic simulator) their pure-error degrees of freedom carry no variation, so the
+  // residual mean square understates the scatter between settings: σ then comes from lack of
+  // fit alone, with its degrees of freedom, and the Bonferroni count is the distinct settings.
+  const LackOfFit lof = fit.lack_of_fit();
+  const bool exact_replicates = lof.df_pe > 0 && lof.ss_pe == 0.0 && lof.df_lof > 1;
+  const double df_noise = exact_replicates ? lof.df_lof : static_cast<double>(n - p);
+  const double n_tested = exact_replicates ? lof.groups : n;
+  const double df_ext = df_noise - 1;
   double tlim = o.outlier_t;
-  if (!std::isfinite(tlim) && df_ext > 0) tlim = gsl_cdf_tdist_Qinv(o.alpha / (2.0 * n), df_ext);
+  if (!std::isfinite(tlim) && df_ext > 0)
+    tlim = gsl_cdf_tdist_Qinv(o.alpha / (2.0 * n_tested), df_ext);
+  std::vector<double> deleted_sse(n, kNaN);
+  for (int i = 0; i < n; ++i) {
+    const double omh = 1.0 - ls.leverage(i);
+    if (omh > 1e-12) deleted_sse[i] = ls.sse - ls.residuals(i) * ls.residuals(i) / omh;
+  }
   if (std::isfinite(tlim)) {
     for (int i = 0; i < n; ++i) {
-      const double t = diag[i].student_external;
-      if (std::isfinite(t) && std::abs(t) > tlim) {
+      const double omh = 1.0 - ls.leverage(i);
+      if (!(omh > 1e-12) || !(deleted_sse[i] > 0)) continue;
+      const double t = ls.residuals(i) / std::sqrt(deleted_sse[i] / df_ext * omh);
+      if (std::abs(t) > tlim) {
         flags.push_back({d.runs[i], "outlier",
                          "externally studentised residual " + fmt(t, 3) + " beyond ±" +
                              fmt(tlim, 3) + " (Bonferroni limit at alpha " + fmt(o.alpha) +
-                             " over " + std::to_string(n) + " runs); observed " + fmt(d.y(i), 6) +
-                             ", fitted " + fmt(ls.fitted(i), 6)});
+                             " over " + fmt(n_tested) +
+                             (exact_replicates ? " distinct settings, σ from lack of fit since "
+                                                 "replicates agree exactly"
+                                               : " runs") +
+                             "); observed " + fmt(d.y(i), 6) + ", fitted " + fmt(ls.fitted(i), 6)});
       }
     }
   }
@@ -164,7 +197,18 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
   for (std::size_t g = 0; g < all_groups.size(); ++g)
     for (int i : all_groups[g]) setting_of[i] = static_cast<int>(g);
   std::vector<bool> done(n, false);
-  for (int i = 0; i < n; ++i) {
+  double chance = 0.0;  // expected number of chance matches over pairs at different settings
+  {
+    double pairs = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) pairs += setting_of[i] != setting_of[j];
+    chance = pairs * (yrange > 0 ? resolution(d.y) / yrange : 1.0);
+    for (Eigen::Index c = 0; c < other.cols(); ++c) {
+      const double r = other.col(c).maxCoeff() - other.col(c).minCoeff();
+      chance *= r > 0 ? resolution(other.col(c)) / r : 1.0;
+    }
+  }
+  for (int i = 0; i < n && chance < o.alpha; ++i) {
     if (done[i]) continue;
     std::vector<int> cluster;
     for (int j = i; j < n; ++j) {
@@ -211,9 +255,9 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
 
   // Swapped responses: exchanging y_i and y_j changes the residuals by c·(m_i − m_j), with
   // M = I − H and c = y_j − y_i, so the new SSE is known in closed form for every pair.
-  if (ls.df_resid() > 1 && ls.sse > 0) {
+  if (df_noise > 1 && ls.sse > 0) {
     const Eigen::MatrixXd H = fit.model_matrix() * ls.xtx_inv * fit.model_matrix().transpose();
-    const double df = ls.df_resid();
+    const double df = df_noise;
     const double pairs = 0.5 * n * (n - 1);
     double best_sse = ls.sse;
     int bi = -1, bj = -1;
@@ -224,7 +268,10 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
         const double mii = 1 - H(i, i), mjj = 1 - H(j, j), mij = -H(i, j);
         const double sse =
             ls.sse + 2 * c * (ls.residuals(i) - ls.residuals(j)) + c * c * (mii + mjj - 2 * mij);
-        if (sse < best_sse) best_sse = sse, bi = i, bj = j;
+        // A swap must explain more than deleting either run alone would: otherwise one bad
+        // value (an outlier, a copy) is "repaired" by trading it with an innocent run.
+        const double alone = std::min(deleted_sse[i], deleted_sse[j]);
+        if (sse < best_sse && std::isfinite(alone) && sse < alone) best_sse = sse, bi = i, bj = j;
       }
     }
     if (bi >= 0) {

@@ -42,7 +42,9 @@ TEST_P(Table4Published, FlagsRuns10And14WithReasonsNotRun11) {
   ResponseSurfaceFit fit(ld.data, parse_model("quadratic", ld.data.factor_names(), "test"));
   const auto flags =
       check_runs(fit, RunCheckOptions{}, ld.other_responses, ld.other_response_names);
-  for (const auto& f : flags) std::cerr << f.run << " " << f.kind << ": " << f.message << "\n";
+  std::string all;
+  for (const auto& f : flags) all += f.run + " [" + f.kind + "] " + f.message + "\n";
+  SCOPED_TRACE(all);
   const auto runs = flagged_runs(flags);
   EXPECT_TRUE(runs.count("10"));
   EXPECT_TRUE(runs.count("14"));

@@ -31,9 +31,13 @@ struct RunCheckOptions {
   // The data comes from a deterministic simulator: replicates must agree exactly.
   bool deterministic = false;
   // Two responses count as identical when they differ by at most this fraction of the
-  // response's range (rounding of printed tables gives exact copies; 1e-12 excludes
-  // coincidences of continuous values).
+  // response's range (a copy is exact; 1e-12 allows for text round trips).
   double identical_tolerance = 1e-12;
+  // Rounded data coincide by chance: with resolution q (detected from the values: the
+  // largest power of ten they are all multiples of) and range R, a pair of runs matches in
+  // one response with probability ≈ q/R, in all m responses with ≈ Π q/R. Identical
+  // responses are flagged only when the expected number of chance matches over all pairs at
+  // different settings is below alpha.
 };
 
 struct RunFlag {
