@@ -84,7 +84,7 @@ double parse_duration(const std::string& text, const std::string& where) {
   return v * scale;
 }
 
-void add_margin_options(CLI::App& cmd, MarginOptions& o, bool add_level) {
+void add_margin_options(CLI::App& cmd, MarginOptions& o, bool add_level, bool add_bound) {
   cmd.add_option("--threshold-c", o.threshold_c,
                  "Sublimation threshold in °C (default -70, the paper's onset)");
   cmd.add_option("--ice-loss", o.ice_loss,
@@ -103,9 +103,11 @@ void add_margin_options(CLI::App& cmd, MarginOptions& o, bool add_level) {
     cmd.add_option("--level", o.level, "Confidence level of the bound and intervals")
         ->capture_default_str();
   }
-  cmd.add_option("--bound", o.bound,
-                 "Upper bound for the margin: two-sided (PI upper end) or one-sided")
-      ->capture_default_str();
+  if (add_bound) {
+    cmd.add_option("--bound", o.bound,
+                   "Upper bound for the margin: two-sided (PI upper end) or one-sided")
+        ->capture_default_str();
+  }
 }
 
 core::Json Threshold::to_json() const {
@@ -154,23 +156,18 @@ Threshold resolve_threshold(const MarginOptions& o) {
   return t;
 }
 
-core::Json MarginReport::to_json() const {
-  const auto& p = prediction;
-  core::Json j = {{"response", response},
-                  {"mean", p.mean},
-                  {"se_fit", p.se_fit},
-                  {"sigma", p.sigma},
-                  {"df", p.df},
-                  {"level", p.level},
-                  {"sides", surrogate::sides_name(p.sides)},
-                  {"ci", {p.ci_low, p.ci_high}},
-                  {"pi", {p.pi_low, p.pi_high}},
-                  {"outside_region", p.outside_region}};
-  if (p.outside_region) j["outside_reason"] = p.outside_reason;
-  j["margin"] = margin.to_json();
-  j["margin"]["note"] =
-      "exceedance probability is conditional on the surrogate's error model (Student t with "
-      "the residual df)";
+core::Json MarginReport::margin_json() const {
+  core::Json j = core::Json::object();
+  if (has_margin) {
+    j["margin"] = margin.to_json();
+  } else {
+    j["margin"] = nullptr;
+    j["margin_note"] = "no upper prediction bound with --sides lower";
+  }
+  j["exceedance_probability"] = margin.exceedance;
+  j["exceedance_note"] =
+      "P(T > threshold) under the surrogate's predictive distribution (Student t, residual df); "
+      "conditional on that error model";
   j["sublimation"] = {{"flux_at_mean_kg_m2_s", flux_at_mean},
                       {"loss_at_mean", loss_at_mean},
                       {"flux_at_upper_bound_kg_m2_s", flux_at_bound},
@@ -178,30 +175,97 @@ core::Json MarginReport::to_json() const {
   return j;
 }
 
-MarginReport margin_report(const surrogate::Model& model, const std::vector<double>& actual,
-                           const Threshold& threshold, double level, uq::BoundSide side) {
+core::Json MarginReport::to_json() const {
+  const auto& p = prediction;
+  auto num = [](double v) { return std::isfinite(v) ? core::Json(v) : core::Json(nullptr); };
+  core::Json j = {{"response", response},
+                  {"mean", p.mean},
+                  {"se_fit", p.se_fit},
+                  {"sigma", p.sigma},
+                  {"df", p.df},
+                  {"level", p.level},
+                  {"sides", surrogate::sides_name(p.sides)},
+                  {"ci", {num(p.ci_low), num(p.ci_high)}},
+                  {"pi", {num(p.pi_low), num(p.pi_high)}},
+                  {"outside_region", p.outside_region}};
+  if (p.outside_region) j["outside_reason"] = p.outside_reason;
+  j.update(margin_json());
+  return j;
+}
+
+std::string MarginReport::text() const {
+  std::ostringstream s;
+  if (has_margin) {
+    s << "  margin " << fmt(margin.margin) << " °C = threshold " << fmt(margin.threshold)
+      << " − upper bound " << fmt(margin.upper_bound) << (margin.safe() ? "" : "  (NEGATIVE)")
+      << "\n";
+  } else {
+    s << "  margin: not available with --sides lower\n";
+  }
+  s << "  P(T > " << fmt(margin.threshold) << " °C) = " << fmt(margin.exceedance)
+    << " (conditional on the surrogate's error model); sublimation at the mean "
+    << fmt(flux_at_mean) << " kg/(m²·s), ice loss " << fmt(100 * loss_at_mean) << " % in "
+    << fmt(exposure_for_text_) << " s\n";
+  return s.str();
+}
+
+MarginReport margin_from_prediction(const std::string& response, const surrogate::Prediction& p,
+                                    const Threshold& threshold) {
   MarginReport r;
-  r.response = model.response;
-  const auto sides = side == uq::BoundSide::kTwoSided ? surrogate::IntervalSides::two_sided
-                                                      : surrogate::IntervalSides::upper;
-  r.prediction = model.predict(actual, level, sides);
-  const auto& p = r.prediction;
+  r.response = response;
+  r.prediction = p;
+  r.exposure_for_text_ = threshold.exposure_s;
   const auto pd = uq::PredictiveDistribution::from_regression(p.mean, p.se_fit, p.sigma, p.df);
-  r.margin = uq::phase_margin(pd, threshold.celsius, level, side);
-  // Use the surrogate's own bound (identical formula) so that margin = threshold − PI upper
-  // end holds to the last digit in the printed output.
+  r.margin.threshold = threshold.celsius;
+  r.margin.level = p.level;
+  r.margin.side = p.sides == surrogate::IntervalSides::two_sided ? uq::BoundSide::kTwoSided
+                                                                 : uq::BoundSide::kOneSided;
+  r.margin.exceedance = uq::exceedance_probability(pd, threshold.celsius);
+  r.has_margin = std::isfinite(p.pi_high);
+  // The surrogate's own bound (the same formula as uq::upper_prediction_bound), so that
+  // margin = threshold − PI upper end holds to the last digit in the printed output.
   r.margin.upper_bound = p.pi_high;
   r.margin.margin = threshold.celsius - p.pi_high;
-  const double tm = celsius_to_kelvin(p.mean), tb = celsius_to_kelvin(p.pi_high);
   auto flux = [&](double tk) { return tk > 0 ? engine::ice::hertz_knudsen_flux(tk) : 0.0; };
   auto loss = [&](double tk) {
     return tk > 0 ? engine::ice::ice_loss_fraction(tk, threshold.exposure_s, threshold.grain) : 0.0;
   };
+  const double tm = celsius_to_kelvin(p.mean);
   r.flux_at_mean = flux(tm);
   r.loss_at_mean = loss(tm);
-  r.flux_at_bound = flux(tb);
-  r.loss_at_bound = loss(tb);
+  if (r.has_margin) {
+    const double tb = celsius_to_kelvin(p.pi_high);
+    r.flux_at_bound = flux(tb);
+    r.loss_at_bound = loss(tb);
+  }
   return r;
+}
+
+MarginReport margin_report(const surrogate::Model& model, const std::vector<double>& actual,
+                           const Threshold& threshold, double level, uq::BoundSide side) {
+  const auto sides = side == uq::BoundSide::kTwoSided ? surrogate::IntervalSides::two_sided
+                                                      : surrogate::IntervalSides::upper;
+  return margin_from_prediction(model.response, model.predict(actual, level, sides), threshold);
+}
+
+std::vector<std::string> margin_csv_columns() {
+  return {"threshold_c", "margin", "p_exceed", "sublimation_flux", "ice_loss"};
+}
+
+std::vector<std::string> margin_csv_cells(const MarginReport& r) {
+  auto g = [](double v) {
+    if (!std::isfinite(v)) return std::string("");
+    char b[40];
+    std::snprintf(b, sizeof b, "%.10g", v);
+    return std::string(b);
+  };
+  return {g(r.margin.threshold), r.has_margin ? g(r.margin.margin) : "", g(r.margin.exceedance),
+          g(r.flux_at_mean), g(r.loss_at_mean)};
+}
+
+void PredictExtension::add_options(CLI::App& cmd) {
+  add_margin_options(cmd, margin, /*add_level=*/false, /*add_bound=*/false);
+  add_uncertainty_options(cmd, uncertainty);
 }
 
 void add_uncertainty_options(CLI::App& cmd, UncertaintyOptions& o) {

@@ -33,7 +33,8 @@ struct MarginOptions {
   double level = 0.95;
   std::string bound = "two-sided";  // or "one-sided"
 };
-void add_margin_options(CLI::App& cmd, MarginOptions& o, bool add_level = true);
+void add_margin_options(CLI::App& cmd, MarginOptions& o, bool add_level = true,
+                        bool add_bound = true);
 
 // The threshold in °C and how it was obtained.
 struct Threshold {
@@ -52,19 +53,32 @@ double parse_fraction(const std::string& text, const std::string& where);
 double parse_duration(const std::string& text, const std::string& where);
 
 // The margin of one model's prediction. The upper bound is the surrogate's own prediction
-// bound (two-sided: the PI's upper end; one-sided: the upper one-sided PI at the level), so the
-// margin printed beside a PI is exactly threshold minus that PI's upper end.
+// bound (two-sided: the PI's upper end; one-sided "upper": the one-sided bound at the level),
+// so the margin printed beside a PI is exactly threshold minus that PI's upper end. A
+// prediction with sides "lower" has no upper bound: then `has_margin` is false.
 struct MarginReport {
   std::string response;
   surrogate::Prediction prediction;
+  bool has_margin = true;
   surrogate::uq::PhaseMargin margin;
   double flux_at_mean = 0, loss_at_mean = 0;    // kg/(m²·s), fraction over the exposure
   double flux_at_bound = 0, loss_at_bound = 0;  // the same at the upper bound
-  core::Json to_json() const;
+  core::Json to_json() const;                   // prediction, margin and sublimation
+  core::Json margin_json() const;               // margin and sublimation only
+  std::string text() const;                     // two lines for the human report
+  double exposure_for_text_ = 3600.0;
 };
+MarginReport margin_from_prediction(const std::string& response,
+                                    const surrogate::Prediction& prediction,
+                                    const Threshold& threshold);
 MarginReport margin_report(const surrogate::Model& model, const std::vector<double>& actual,
                            const Threshold& threshold, double level, surrogate::uq::BoundSide side);
+// Extra CSV columns for batch prediction, and their cells for one prediction.
+std::vector<std::string> margin_csv_columns();
+std::vector<std::string> margin_csv_cells(const MarginReport& r);
 
+// What `icedrill predict` adds: the threshold options (its own --level and --sides set the
+// bound) and the Monte Carlo options.
 // Monte Carlo propagation and Sobol indices through models that share factor names.
 struct UncertaintyOptions {
   std::vector<std::string> dists;  // "Kp=uniform(25,75)"
@@ -82,5 +96,14 @@ core::Json propagate_uncertainty(const std::vector<const surrogate::Model*>& mod
                                  const Threshold& threshold, const UncertaintyOptions& o);
 // A few lines of human-readable summary of propagate_uncertainty's result.
 std::string format_uncertainty(const core::Json& result);
+
+// Everything `icedrill predict` adds, in one struct: its own --level and --sides set the
+// bound, so only the threshold and Monte Carlo options are added here.
+struct PredictExtension {
+  MarginOptions margin;
+  UncertaintyOptions uncertainty;
+  void add_options(CLI::App& cmd);
+  Threshold threshold() const { return resolve_threshold(margin); }
+};
 
 }  // namespace icedrill::apps
