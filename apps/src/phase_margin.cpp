@@ -263,6 +263,32 @@ std::vector<std::string> margin_csv_cells(const MarginReport& r) {
           g(r.flux_at_mean), g(r.loss_at_mean)};
 }
 
+std::vector<std::pair<std::string, double>> parse_named_values(const std::string& text,
+                                                               const std::string& where) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& item : core::split(text, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw core::InputError("'" + item + "' is not NAME=VALUE", where,
+                             "write e.g. \"Kp=40,Cp=700,Kg=20,Cg=500\"");
+    }
+    const std::string name = core::trim(item.substr(0, eq));
+    out.push_back({name, core::parse_double(item.substr(eq + 1), where + " (" + name + ")")});
+  }
+  return out;
+}
+
+core::Json predict_output_json(const core::Json& blocks, double level, const std::string& sides,
+                               const Threshold& threshold, const core::Json& uncertainty) {
+  core::Json out = blocks.size() == 1 ? blocks[0] : core::Json{{"models", blocks}};
+  out["level"] = level;
+  out["sides"] = sides;
+  out["threshold"] = threshold.to_json();
+  if (!uncertainty.is_null()) out["uncertainty"] = uncertainty;
+  return out;
+}
+
 void PredictExtension::add_options(CLI::App& cmd) {
   add_margin_options(cmd, margin, /*add_level=*/false, /*add_bound=*/false);
   add_uncertainty_options(cmd, uncertainty);

@@ -97,6 +97,15 @@ core::Json propagate_uncertainty(const std::vector<const surrogate::Model*>& mod
 // A few lines of human-readable summary of propagate_uncertainty's result.
 std::string format_uncertainty(const core::Json& result);
 
+// "Kp=40,Cp=700" → {{"Kp", 40}, {"Cp", 700}} (no model needed).
+std::vector<std::pair<std::string, double>> parse_named_values(const std::string& text,
+                                                               const std::string& where);
+
+// predict's JSON: one model → its block {model, response, predictions}; several →
+// {"models": [blocks]}; both with level, sides, threshold and, when not null, "uncertainty".
+core::Json predict_output_json(const core::Json& blocks, double level, const std::string& sides,
+                               const Threshold& threshold, const core::Json& uncertainty);
+
 // Everything `icedrill predict` adds, in one struct: its own --level and --sides set the
 // bound, so only the threshold and Monte Carlo options are added here.
 struct PredictExtension {

@@ -1,1 +1,1 @@
-icedrill_module_tests(apps icedrill_core)
+icedrill_module_tests(apps icedrill_core icedrill_surrogate)
