@@ -478,7 +478,8 @@ std::string format_uncertainty(const core::Json& r) {
       << " °C, sd " << fmt(t["sd"].get<double>()) << ", 5-95 % ["
       << fmt(t["quantiles"]["p5"].get<double>()) << ", " << fmt(t["quantiles"]["p95"].get<double>())
       << "]\n"
-      << "    P(ice survives) " << fmt(m["p_survive_with_model_error"].get<double>())
+      << "    P(T < threshold) = P(ice survives at this temperature): "
+      << fmt(m["p_survive_with_model_error"].get<double>())
       << " with model error (conditional on the surrogate's error model), "
       << fmt(m["p_survive_mean_response"].get<double>()) << " from the mean response alone";
     if (m["fraction_outside_region"].get<double>() > 0) {
