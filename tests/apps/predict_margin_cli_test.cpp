@@ -143,6 +143,11 @@ TEST_F(PredictMarginCli, MarginAndExceedanceAgainstHandComputation) {
       cat("--model ", p("sample.json"), " --at ", kPoint, " --threshold-c -156 --sides upper"));
   EXPECT_NEAR(u["predictions"][0]["margin"]["margin"].get<double>(), -156 - kPiHigh1, 1e-9);
   EXPECT_EQ(u["predictions"][0]["margin"]["bound"], "one-sided");
+  // A lower one-sided interval has no upper bound: no margin, but the exceedance remains.
+  const Json l = predict_json(
+      cat("--model ", p("sample.json"), " --at ", kPoint, " --threshold-c -156 --sides lower"));
+  EXPECT_TRUE(l["predictions"][0]["margin"].is_null());
+  EXPECT_NEAR(l["predictions"][0]["exceedance_probability"].get<double>(), kExceed156, 1e-11);
   // Default threshold −70 °C.
   const Json d = predict_json(cat("--model ", p("sample.json"), " --at ", kPoint));
   EXPECT_DOUBLE_EQ(d["threshold"]["celsius"].get<double>(), -70.0);
