@@ -291,6 +291,8 @@ core::Json predict_output_json(const core::Json& blocks, double level, const std
 
 void PredictExtension::add_options(CLI::App& cmd) {
   add_margin_options(cmd, margin, /*add_level=*/false, /*add_bound=*/false);
+  cmd.add_flag("--margin", margin_flag,
+               "Add the margin columns to --data CSV output even with the default threshold");
   add_uncertainty_options(cmd, uncertainty);
 }
 

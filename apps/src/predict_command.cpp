@@ -94,7 +94,9 @@ void run_predict(const PredictArgs& a) {
       for (const char* h :
            {"mean", "se_fit", "ci_low", "ci_high", "pi_low", "pi_high", "outside_region"})
         out.header.push_back(pre + h);
-      for (const auto& h : margin_csv_columns()) out.header.push_back(pre + h);
+      if (a.ext.csv_margin()) {
+        for (const auto& h : margin_csv_columns()) out.header.push_back(pre + h);
+      }
       Json list = Json::array();
       for (std::size_t r = 0; r < t.rows.size(); ++r) {
         std::vector<double> x;
@@ -105,7 +107,9 @@ void run_predict(const PredictArgs& a) {
           row.push_back(g(v));
         row.push_back(p.outside_region ? "1" : "0");
         const auto mr = margin_from_prediction(m.response, p, thr);
-        for (const auto& cell : margin_csv_cells(mr)) row.push_back(cell);
+        if (a.ext.csv_margin()) {
+          for (const auto& cell : margin_csv_cells(mr)) row.push_back(cell);
+        }
         if (a.json) list.push_back(prediction_json(m, x, p));
         if (a.json) list.back().update(mr.margin_json());
       }

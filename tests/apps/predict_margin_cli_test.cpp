@@ -205,6 +205,17 @@ TEST_F(PredictMarginCli, BatchCsvWithMarginsAndOutOfRegionFlags) {
   EXPECT_EQ(t.rows[1][t.column("sample_c@80s:outside_region")], "1");  // Kg = 100 > 50
   EXPECT_EQ(t.rows[1][t.column("bit_c@80s:outside_region")], "1");
   EXPECT_EQ(t.rows[0][t.column("id")], "a");
+  // Without a threshold option the CSV keeps docs/model.md's columns; --margin adds them with
+  // the default −70 °C.
+  const auto plain =
+      run_cli(cat("predict --model ", p("sample.json"), " --data ", p("points.csv")));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(plain.out.find("margin"), std::string::npos);
+  const auto with =
+      run_cli(cat("predict --model ", p("sample.json"), " --data ", p("points.csv"), " --margin"));
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  const auto tw = icedrill::core::parse_csv(with.out, "stdout");
+  EXPECT_NEAR(tw.number(0, tw.column("margin")), -70 - kPiHigh2, 1e-7);
 }
 
 // T = −150 + 6 Kg_c + 3 Cg_c with Kg_c, Cg_c ~ U(−1, 1): mean −150, variance 36/3 + 9/3 = 15,
