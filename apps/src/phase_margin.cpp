@@ -205,7 +205,7 @@ std::string MarginReport::text() const {
   s << "  P(T > " << fmt(margin.threshold) << " °C) = " << fmt(margin.exceedance)
     << " (conditional on the surrogate's error model); sublimation at the mean "
     << fmt(flux_at_mean) << " kg/(m²·s), ice loss " << fmt(100 * loss_at_mean) << " % in "
-    << fmt(exposure_for_text_) << " s\n";
+    << fmt(exposure_s) << " s\n";
   return s.str();
 }
 
@@ -214,7 +214,7 @@ MarginReport margin_from_prediction(const std::string& response, const surrogate
   MarginReport r;
   r.response = response;
   r.prediction = p;
-  r.exposure_for_text_ = threshold.exposure_s;
+  r.exposure_s = threshold.exposure_s;
   const auto pd = uq::PredictiveDistribution::from_regression(p.mean, p.se_fit, p.sigma, p.df);
   r.margin.threshold = threshold.celsius;
   r.margin.level = p.level;

@@ -66,7 +66,7 @@ struct MarginReport {
   core::Json to_json() const;                   // prediction, margin and sublimation
   core::Json margin_json() const;               // margin and sublimation only
   std::string text() const;                     // two lines for the human report
-  double exposure_for_text_ = 3600.0;
+  double exposure_s = 3600.0;                   // exposure of the reported losses
 };
 MarginReport margin_from_prediction(const std::string& response,
                                     const surrogate::Prediction& prediction,

@@ -144,7 +144,15 @@ void run_select(const SelectOptions& o) {
   if (!o.only.empty()) {
     std::vector<cat::DrillMaterial> chosen;
     for (const auto& id : core::split(o.only, ',')) {
-      if (!id.empty()) chosen.push_back(cat::find_material(mats, id));
+      if (id.empty()) continue;
+      const auto& m = cat::find_material(mats, id);
+      for (const auto& c : chosen) {
+        if (c.id == m.id) {
+          throw core::InputError("material '" + id + "' given twice", "--only",
+                                 "name each material once");
+        }
+      }
+      chosen.push_back(m);
     }
     mats = std::move(chosen);
   }

@@ -185,6 +185,7 @@ TEST_F(SelectCli, BadInputExitsTwoWithOneLineAndWritesNothing) {
       cat("select -m ", p("sample.json"), " --soil Kp=abc,Cp=600"),
       cat("select -m ", p("sample.json"), " --soil Kp=50.5,Cp=600,Kg=20"),
       cat("select -m ", p("sample.json"), " --soil Kp=50.5,Cp=600 --only unobtainium"),
+      cat("select -m ", p("sample.json"), " --soil Kp=50.5,Cp=600 --only ss304,SS304"),
       cat("select -m ", p("sample.json"), " --soil Kp=50.5,Cp=600 --materials ", p("broken.json")),
       cat("select -m ", p("sample.json"),
           " --soil Kp=50.5,Cp=600 --threshold-c -80 --ice-loss 1% --exposure 1h"),
