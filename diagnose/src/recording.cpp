@@ -30,7 +30,10 @@ std::string lower(std::string_view s) {
 // Units written inside brackets that mean degrees Celsius.
 bool is_celsius_unit(const std::string& unit) {
   const std::string u = lower(unit);
-  return u == "degc" || u == "\xc2\xb0" "c" || u == "c" || u == "celsius" || u == "deg c";
+  return u == "degc" ||
+         u == "\xc2\xb0"
+              "c" ||
+         u == "c" || u == "celsius" || u == "deg c";
 }
 
 std::string fmt(double v) {
@@ -139,8 +142,8 @@ Recording parse_recording(const core::CsvTable& table, const RecordingOptions& o
     } else {
       for (const auto& [other, name] : sensor_cols) {
         if (name == kind.sensor) {
-          throw InputError("sensor '" + name + "' appears twice (columns '" +
-                               table.header[other] + "' and '" + table.header[c] + "')",
+          throw InputError("sensor '" + name + "' appears twice (columns '" + table.header[other] +
+                               "' and '" + table.header[c] + "')",
                            where, "give each sensor one column");
         }
       }
@@ -156,8 +159,8 @@ Recording parse_recording(const core::CsvTable& table, const RecordingOptions& o
                      "add at least one column '<sensor>_c' (e.g. bit_c) in degC");
   }
   if (table.rows.size() < options.min_rows) {
-    throw InputError("recording has " + std::to_string(table.rows.size()) + " rows",
-                     table.source, "give at least " + std::to_string(options.min_rows) + " rows");
+    throw InputError("recording has " + std::to_string(table.rows.size()) + " rows", table.source,
+                     "give at least " + std::to_string(options.min_rows) + " rows");
   }
   const std::size_t n = table.rows.size();
   rec.time_s.resize(n);
@@ -236,8 +239,8 @@ void check_against_scenario(const Recording& recording, const ScenarioSensors& s
                      "cut the recording at the scenario's end or lengthen the protocol");
   }
   if (recording.start() < -half_step) {
-    throw InputError("recording " + recording.source + " starts at " +
-                         fmt(recording.start()) + " s, before the simulation's t = 0",
+    throw InputError("recording " + recording.source + " starts at " + fmt(recording.start()) +
+                         " s, before the simulation's t = 0",
                      recording.source,
                      "shift the times so that t = 0 is when the bit touches the surface");
   }

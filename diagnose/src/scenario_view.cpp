@@ -31,8 +31,8 @@ ScenarioSensors scenario_sensors(const core::Json& scenario, const std::string& 
   }
   int elements = 30;
   if (scenario.contains("drill") && scenario["drill"].contains("elements")) {
-    elements = static_cast<int>(core::require_number(scenario["drill"], "elements",
-                                                     source + ": drill"));
+    elements =
+        static_cast<int>(core::require_number(scenario["drill"], "elements", source + ": drill"));
   }
   out.sensors = {"bit", "bit_element", "sample", "sample_min", "sample_max", "sample_peak"};
   for (int e = 0; e < elements; ++e) out.sensors.push_back("element_" + std::to_string(e));

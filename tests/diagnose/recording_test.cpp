@@ -10,7 +10,9 @@
 namespace icedrill::diagnose {
 namespace {
 
-Recording parse(const std::string& text) { return parse_recording(core::parse_csv(text, "rec.csv")); }
+Recording parse(const std::string& text) {
+  return parse_recording(core::parse_csv(text, "rec.csv"));
+}
 
 std::string error_of(const std::string& text) {
   try {
@@ -42,7 +44,9 @@ TEST(Recording, ReadsBothHeaderConventionsAndPhases) {
 }
 
 TEST(Recording, AcceptsDegreeSignAndTimeWithBracketUnit) {
-  const Recording r = parse("time [s],bit [\xc2\xb0" "C]\n0,1\n1,2\n2,3\n");
+  const Recording r = parse(
+      "time [s],bit [\xc2\xb0"
+      "C]\n0,1\n1,2\n2,3\n");
   EXPECT_EQ(r.sensors[0].name, "bit");
   EXPECT_EQ(r.phase_spans().front().name, "all");
 }
@@ -78,20 +82,17 @@ TEST(Recording, RejectsUnitsThatAreNotCelsius) {
     EXPECT_NE(e.find("is not degrees Celsius"), std::string::npos) << header << ": " << e;
   }
   EXPECT_NE(error_of("time_s,bit\n0,1\n1,2\n2,3\n").find("carries no unit"), std::string::npos);
-  EXPECT_NE(error_of("time_ms,bit_c\n0,1\n1,2\n2,3\n").find("not in seconds"),
-            std::string::npos);
+  EXPECT_NE(error_of("time_ms,bit_c\n0,1\n1,2\n2,3\n").find("not in seconds"), std::string::npos);
   EXPECT_NE(error_of("time_s,bit_c\n0,-300\n1,2\n2,3\n").find("below absolute zero"),
             std::string::npos);
 }
 
 TEST(Recording, RejectsStructuralProblems) {
   EXPECT_NE(error_of("bit_c\n1\n2\n3\n").find("no time column"), std::string::npos);
-  EXPECT_NE(error_of("time_s,phase\n0,a\n1,a\n2,a\n").find("no sensor column"),
-            std::string::npos);
+  EXPECT_NE(error_of("time_s,phase\n0,a\n1,a\n2,a\n").find("no sensor column"), std::string::npos);
   EXPECT_NE(error_of("time_s,bit_c,bit [degC]\n0,1,1\n1,1,1\n2,1,1\n").find("appears twice"),
             std::string::npos);
-  EXPECT_NE(error_of("time_s,bit_c\n0,1\n1,1\n").find("give at least 3 rows"),
-            std::string::npos);
+  EXPECT_NE(error_of("time_s,bit_c\n0,1\n1,1\n").find("give at least 3 rows"), std::string::npos);
   EXPECT_NE(error_of("time_s,bit_c\n0,1\n1,1\n2,1\n5,1\n6,1\n").find("median step"),
             std::string::npos);
   EXPECT_NE(error_of("time_s,bit_c,phase\n0,1,a\n1,1,\n2,1,a\n").find("empty phase"),
