@@ -129,7 +129,8 @@ std::vector<Segment> segment_mean(const std::vector<double>& x,
 
 SensorLocate locate_residual(const std::string& sensor, const std::vector<double>& residual,
                              const std::vector<double>& time_s,
-                             const std::vector<PhaseSpan>& phases, const LocateOptions& options) {
+                             const std::vector<PhaseSpan>& phases, const LocateOptions& options,
+                             const NoiseModel* fixed_noise) {
   options.validate();
   SensorLocate out;
   out.sensor = sensor;
@@ -157,52 +158,57 @@ SensorLocate locate_residual(const std::string& sensor, const std::vector<double
   // 3. The model refitted on the final segments (longer pieces, better long-run variance)
   //    for the significance tests. If step 2 missed a shift, this refit is inflated by it:
   //    the tests become conservative, never liberal.
-  const std::size_t piece = 4 * options.min_segment;
-  std::vector<std::vector<double>> pieces;
-  std::vector<double> piece_var;
-  for (const auto& ph : phases) {
-    for (std::size_t a = ph.first; a <= ph.last; a += piece) {
-      std::size_t b = std::min(ph.last, a + piece - 1);
-      if (ph.last - b < piece / 2) b = ph.last;  // fold a short tail into the last piece
-      std::vector<double> x(residual.begin() + static_cast<std::ptrdiff_t>(a),
-                            residual.begin() + static_cast<std::ptrdiff_t>(b + 1));
-      const double mu = mean_of(residual, a, b);
-      double v = 0.0;
-      for (double xi : x) v += (xi - mu) * (xi - mu);
-      piece_var.push_back(v / static_cast<double>(x.size()));
-      pieces.push_back(std::move(x));
-      if (b == ph.last) break;
-    }
-  }
-  if (pieces.size() >= 10) {
-    std::vector<double> sorted = piece_var;
-    std::sort(sorted.begin(), sorted.end());
-    const double cut = sorted[static_cast<std::size_t>(0.9 * static_cast<double>(sorted.size()))];
-    std::vector<std::vector<double>> kept;
-    for (std::size_t i = 0; i < pieces.size(); ++i) {
-      if (piece_var[i] <= cut) kept.push_back(std::move(pieces[i]));
-    }
-    pieces = std::move(kept);
-  }
-  out.noise = fit_noise_pooled(pieces, options.noise);
-  double lrv = out.noise.long_run_variance();
   std::vector<Segment> segs;
-  // Segment, refit the noise on the segments, and segment again while the refit says the
-  // long-run variance is larger than the one used: the sequence only grows, so it stops, and
-  // an initial under-estimate (short pieces, persistent noise) cannot leave spurious splits.
-  for (int it = 0; it < std::max(1, options.iterations); ++it) {
-    segs = segment_mean(residual, breaks, lrv, options);
-    std::vector<std::vector<double>> seg_pieces;
-    for (const auto& sg : segs) {
-      seg_pieces.emplace_back(residual.begin() + static_cast<std::ptrdiff_t>(sg.first),
-                              residual.begin() + static_cast<std::ptrdiff_t>(sg.last + 1));
+  if (fixed_noise != nullptr) {
+    out.noise = *fixed_noise;
+    segs = segment_mean(residual, breaks, out.noise.long_run_variance(), options);
+  } else {
+    const std::size_t piece = 4 * options.min_segment;
+    std::vector<std::vector<double>> pieces;
+    std::vector<double> piece_var;
+    for (const auto& ph : phases) {
+      for (std::size_t a = ph.first; a <= ph.last; a += piece) {
+        std::size_t b = std::min(ph.last, a + piece - 1);
+        if (ph.last - b < piece / 2) b = ph.last;  // fold a short tail into the last piece
+        std::vector<double> x(residual.begin() + static_cast<std::ptrdiff_t>(a),
+                              residual.begin() + static_cast<std::ptrdiff_t>(b + 1));
+        const double mu = mean_of(residual, a, b);
+        double v = 0.0;
+        for (double xi : x) v += (xi - mu) * (xi - mu);
+        piece_var.push_back(v / static_cast<double>(x.size()));
+        pieces.push_back(std::move(x));
+        if (b == ph.last) break;
+      }
     }
-    NoiseModel refit = fit_noise_pooled(seg_pieces, options.noise);
-    const double refit_lrv = refit.long_run_variance();
-    const bool grew = refit_lrv > lrv * 1.05;
-    if (refit_lrv >= lrv) out.noise = std::move(refit);
-    if (!grew) break;
-    lrv = refit_lrv;
+    if (pieces.size() >= 10) {
+      std::vector<double> sorted = piece_var;
+      std::sort(sorted.begin(), sorted.end());
+      const double cut = sorted[static_cast<std::size_t>(0.9 * static_cast<double>(sorted.size()))];
+      std::vector<std::vector<double>> kept;
+      for (std::size_t i = 0; i < pieces.size(); ++i) {
+        if (piece_var[i] <= cut) kept.push_back(std::move(pieces[i]));
+      }
+      pieces = std::move(kept);
+    }
+    out.noise = fit_noise_pooled(pieces, options.noise);
+    double lrv = out.noise.long_run_variance();
+    // Segment, refit the noise on the segments, and segment again while the refit says the
+    // long-run variance is larger than the one used: the sequence only grows, so it stops, and
+    // an initial under-estimate (short pieces, persistent noise) cannot leave spurious splits.
+    for (int it = 0; it < std::max(1, options.iterations); ++it) {
+      segs = segment_mean(residual, breaks, lrv, options);
+      std::vector<std::vector<double>> seg_pieces;
+      for (const auto& sg : segs) {
+        seg_pieces.emplace_back(residual.begin() + static_cast<std::ptrdiff_t>(sg.first),
+                                residual.begin() + static_cast<std::ptrdiff_t>(sg.last + 1));
+      }
+      NoiseModel refit = fit_noise_pooled(seg_pieces, options.noise);
+      const double refit_lrv = refit.long_run_variance();
+      const bool grew = refit_lrv > lrv * 1.05;
+      if (refit_lrv >= lrv) out.noise = std::move(refit);
+      if (!grew) break;
+      lrv = refit_lrv;
+    }
   }
   out.n_eff = out.noise.effective_sample_size(n);
 
@@ -255,7 +261,8 @@ SensorLocate locate_residual(const std::string& sensor, const std::vector<double
 
 LocateResult locate(const Recording& recording,
                     const std::map<std::string, std::vector<double>>& predicted,
-                    const LocateOptions& options) {
+                    const LocateOptions& options,
+                    const std::map<std::string, NoiseModel>* fixed_noise) {
   LocateResult result;
   const auto phases = recording.phase_spans();
   for (const auto& sensor : recording.sensors) {
@@ -266,7 +273,13 @@ LocateResult locate(const Recording& recording,
     }
     std::vector<double> r(recording.size());
     for (std::size_t i = 0; i < r.size(); ++i) r[i] = sensor.values_c[i] - it->second[i];
-    result.sensors.push_back(locate_residual(sensor.name, r, recording.time_s, phases, options));
+    const NoiseModel* fixed = nullptr;
+    if (fixed_noise != nullptr) {
+      auto f = fixed_noise->find(sensor.name);
+      if (f != fixed_noise->end()) fixed = &f->second;
+    }
+    result.sensors.push_back(
+        locate_residual(sensor.name, r, recording.time_s, phases, options, fixed));
   }
   return result;
 }

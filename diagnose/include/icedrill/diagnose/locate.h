@@ -70,13 +70,18 @@ std::vector<Segment> segment_mean(const std::vector<double>& x,
                                   const LocateOptions& options);
 
 // One sensor's residual analysis; `phases` give forced breaks and window labels.
+// With `fixed_noise`, that noise model is used as it is (no estimation from the residual).
 SensorLocate locate_residual(const std::string& sensor, const std::vector<double>& residual,
                              const std::vector<double>& time_s,
-                             const std::vector<PhaseSpan>& phases, const LocateOptions& options);
+                             const std::vector<PhaseSpan>& phases, const LocateOptions& options,
+                             const NoiseModel* fixed_noise = nullptr);
 
 // Every sensor of the recording against `predicted` (same sensors, on the recording's times).
+// `fixed_noise`: per-sensor noise models to use instead of estimating them (e.g. the noise
+// model of a fit that explains the mismatch; a smooth mismatch otherwise reads as persistence).
 LocateResult locate(const Recording& recording,
                     const std::map<std::string, std::vector<double>>& predicted,
-                    const LocateOptions& options = {});
+                    const LocateOptions& options = {},
+                    const std::map<std::string, NoiseModel>* fixed_noise = nullptr);
 
 }  // namespace icedrill::diagnose

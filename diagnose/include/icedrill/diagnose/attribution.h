@@ -1,0 +1,114 @@
+// Attribution: which candidate physics explains a located mismatch? Every candidate is fitted
+// by re-simulation through the Simulator interface (bounded 1-D Brent or 2-D Nelder–Mead from
+// GSL, on a grid start), scored by BIC on AR-prewhitened residuals with sensor offsets as
+// nuisance parameters, given a 95 % interval (profile likelihood in 1-D, Hessian in 2-D), and
+// ranked. The verdict is a named candidate (or its declared group), "no significant missing
+// physics", or "not explained by the candidate library", with the checks that decided it.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "icedrill/core/json_io.h"
+#include "icedrill/diagnose/candidate.h"
+#include "icedrill/diagnose/locate.h"
+#include "icedrill/diagnose/noise_model.h"
+#include "icedrill/diagnose/recording.h"
+#include "icedrill/diagnose/simulator.h"
+
+namespace icedrill::diagnose {
+
+struct AttributionOptions {
+  // A candidate must lower BIC by more than this to count (Kass & Raftery: 2 ln B > 10 is
+  // "very strong" evidence).
+  double delta_bic_min = 10.0;
+  // Rivals within this ΔBIC of the best are "not separated" from it (2 ln B < 6: at most
+  // "positive" evidence).
+  double group_margin = 6.0;
+  double whiteness_alpha = 0.01;  // Ljung–Box level on the refit's innovations
+  int ljung_box_lags = 20;
+  double holdout_fraction = 0.3;  // last part of the recording held out for the check
+  double holdout_rmse_ratio_max = 2.0;
+  double holdout_alpha = 0.01;  // level of the held-out mean-residual test
+  int grid_1d = 11;             // start grid per parameter (1-D)
+  int grid_2d = 5;              // start grid per parameter (2-D)
+  // Windows left after the refit count against it only when their mean is larger than this
+  // fraction of the largest located mismatch before it: a fix that explains 90 % of a large
+  // mismatch and leaves a residue at the edge of significance is still the fix.
+  double leftover_fraction_max = 0.25;
+  bool refine_noise = true;  // refit the noise model on the best fit's residuals, refit all
+  LocateOptions locate;
+  NoiseOptions noise;
+  void validate() const;
+};
+
+struct ParameterEstimate {
+  std::string path, unit;
+  double value = 0.0;
+  double lower95 = 0.0, upper95 = 0.0;  // 95 % interval
+  double se = 0.0;                      // standard error (Hessian), NaN when unavailable
+  bool at_bound = false;                // estimate or interval end on the search bound
+  std::string method;                   // "profile_likelihood" or "hessian"
+};
+
+struct FitStats {
+  double minus2loglik = 0.0;
+  double bic = 0.0;
+  int parameters = 0;                      // physics + offsets + noise scale per sensor
+  std::size_t innovations = 0;             // prewhitened residuals used
+  std::map<std::string, double> offset_c;  // fitted sensor offsets, K
+  std::map<std::string, double> rmse_c;    // recording − (prediction + offset), per sensor
+  std::map<std::string, double> max_abs_c;
+  double rmse_all_c = 0.0, max_abs_all_c = 0.0;
+  LjungBox whiteness;  // pooled over sensors (the worst p-value)
+};
+
+struct CandidateFit {
+  std::string name, kind, group;
+  bool supported = true;
+  std::vector<ParameterEstimate> estimates;
+  std::vector<std::vector<double>> correlation;  // between the fitted parameters
+  FitStats stats;
+  double delta_bic = 0.0;            // BIC(baseline) − BIC(candidate)
+  double signature_correlation = 0;  // of its fitted effect with the best candidate's
+  std::map<std::string, std::vector<double>> fitted;  // on the recording's times (no offset)
+  int evaluations = 0;
+};
+
+struct HeldOut {
+  bool done = false;
+  double split_time_s = 0.0;
+  double rmse_train_c = 0.0, rmse_holdout_c = 0.0, ratio = 0.0;
+  double mean_residual_c = 0.0, p_value = 1.0;
+  bool ok = true;
+};
+
+struct Attribution {
+  // "missing_physics", "no_significant_missing_physics" or "unexplained".
+  std::string verdict;
+  std::string named;                        // candidate or group name ("" when none)
+  std::vector<std::string> members;         // candidates the answer covers
+  std::vector<std::string> ambiguous_with;  // rivals outside the named group
+  std::string closest;                      // best candidate even when rejected
+  std::string reason;
+  FitStats baseline;
+  std::map<std::string, std::vector<double>> baseline_prediction;
+  std::vector<CandidateFit> ranked;  // best first
+  LocateResult before, after;        // after: against the winner (or the closest)
+  HeldOut holdout;
+  std::map<std::string, NoiseModel> noise;  // per sensor, as used for the final scores
+  std::string simulator;
+  int evaluations = 0;
+
+  const CandidateFit* best() const { return ranked.empty() ? nullptr : &ranked.front(); }
+  core::Json to_json(const Recording& recording) const;
+};
+
+// The whole diagnosis of one recording. `candidates` the simulator does not support are kept
+// in the ranking as unsupported (not fitted).
+Attribution attribute(const Recording& recording, Simulator& simulator,
+                      const std::vector<Candidate>& candidates,
+                      const AttributionOptions& options = {});
+
+}  // namespace icedrill::diagnose

@@ -1,0 +1,39 @@
+// The narrow interface through which a diagnosis re-simulates: a set of scenario parameter
+// overrides (dotted paths, as in campaign maps) in, temperature series per sensor out. The
+// engine adapter (thermal lanes or thermal replay of a stored mechanical trace) implements it;
+// so does the lumped test model in tests/diagnose. Diagnose never sees the engine otherwise.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "icedrill/core/json_io.h"
+#include "icedrill/diagnose/series.h"
+
+namespace icedrill::diagnose {
+
+// Dotted scenario path → value (numbers in the scenario's own units; switches as booleans or
+// strings, e.g. {"heat.convection.enabled": true}).
+using ParameterSet = std::map<std::string, core::Json>;
+
+class Simulator {
+ public:
+  virtual ~Simulator() = default;
+  // The baseline scenario with `overrides` applied. Must be deterministic.
+  virtual Series run(const ParameterSet& overrides) = 0;
+  // Several settings at once: an engine adapter runs them as thermal lanes of one mechanical
+  // run (or one replay); the default just loops.
+  virtual std::vector<Series> run_batch(const std::vector<ParameterSet>& sets) {
+    std::vector<Series> out;
+    out.reserve(sets.size());
+    for (const auto& s : sets) out.push_back(run(s));
+    return out;
+  }
+  // Whether the simulator understands a path (a candidate it cannot apply is skipped, with a
+  // note in the report, rather than silently fitted as a no-op).
+  virtual bool supports(const std::string& path) const = 0;
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace icedrill::diagnose

@@ -1,0 +1,684 @@
+#include "icedrill/diagnose/attribution.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_min.h>
+#include <gsl/gsl_multimin.h>
+#include <gsl/gsl_roots.h>
+
+#include "icedrill/core/error.h"
+
+namespace icedrill::diagnose {
+namespace {
+
+using Prediction = std::map<std::string, std::vector<double>>;
+constexpr double kChi2_95_1 = 3.841458820694124;  // χ²₁ 95 % quantile (profile interval)
+constexpr double kZ975 = 1.959963984540054;
+
+// −2 log L of a prediction: per sensor, residual e = y − p on rows [0, rows), prewhitened
+// with that sensor's fixed AR coefficients; the offset (a constant in e) becomes the mean of
+// the whitened residual (the whitened constant is the constant 1 − Σφ), and σ² is profiled.
+struct Objective {
+  const Recording* rec = nullptr;
+  std::map<std::string, NoiseModel> noise;
+  std::size_t rows = 0;
+
+  FitStats evaluate(const Prediction& pred) const {
+    FitStats st;
+    for (const auto& sensor : rec->sensors) {
+      const auto& p = pred.at(sensor.name);
+      const auto& phi = noise.at(sensor.name).phi;
+      std::vector<double> e(rows);
+      for (std::size_t i = 0; i < rows; ++i) e[i] = sensor.values_c[i] - p[i];
+      const std::vector<double> w = prewhiten(e, phi);
+      const double sphi = std::accumulate(phi.begin(), phi.end(), 0.0);
+      const double wmean = std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
+      const double offset = wmean / (1.0 - sphi);
+      double ss = 0.0;
+      std::vector<double> innov(w.size());
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        innov[i] = w[i] - wmean;
+        ss += innov[i] * innov[i];
+      }
+      const double n = static_cast<double>(w.size());
+      // A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
+      // thermocouple's resolution).
+      const double s2 = std::max(ss / n, 1e-12);
+      st.minus2loglik += n * (std::log(2.0 * M_PI * s2) + 1.0);
+      st.innovations += w.size();
+      st.parameters += 2;  // offset and σ
+      st.offset_c[sensor.name] = offset;
+      double sq = 0.0, mx = 0.0;
+      for (double v : e) {
+        sq += (v - offset) * (v - offset);
+        mx = std::max(mx, std::abs(v - offset));
+      }
+      st.rmse_c[sensor.name] = std::sqrt(sq / static_cast<double>(rows));
+      st.max_abs_c[sensor.name] = mx;
+      st.max_abs_all_c = std::max(st.max_abs_all_c, mx);
+      st.rmse_all_c += sq;
+      const LjungBox lb = ljung_box(innov, 20, 0);
+      if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
+    }
+    st.rmse_all_c = std::sqrt(st.rmse_all_c / static_cast<double>(rows * rec->sensors.size()));
+    return st;
+  }
+};
+
+Prediction on_times(const Series& s, const Recording& rec, const std::string& what) {
+  return on_recording_times(s, rec, what);
+}
+
+double to_value(const CandidateParameter& p, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  if (p.log_scale) return std::exp(std::log(p.lower) + u * (std::log(p.upper) - std::log(p.lower)));
+  return p.lower + u * (p.upper - p.lower);
+}
+
+ParameterSet settings(const Candidate& c, const std::vector<double>& u) {
+  ParameterSet s = c.fixed;
+  for (std::size_t i = 0; i < c.parameters.size(); ++i) {
+    s[c.parameters[i].path] = to_value(c.parameters[i], u[i]);
+  }
+  return s;
+}
+
+// Fits one candidate; `rows` limits the objective (held-out check).
+class CandidateFitter {
+ public:
+  CandidateFitter(const Recording& rec, Simulator& sim, const Candidate& cand, const Objective& obj,
+                  const AttributionOptions& opt)
+      : rec_(rec), sim_(sim), cand_(cand), obj_(obj), opt_(opt) {}
+
+  double f(const std::vector<double>& u) {
+    std::vector<double> uc = u;
+    double penalty = 0.0;
+    for (double& x : uc) {
+      const double cl = std::clamp(x, 0.0, 1.0);
+      penalty += 1e4 * (x - cl) * (x - cl);
+      x = cl;
+    }
+    return value(uc) + penalty;
+  }
+
+  double value(const std::vector<double>& u) {
+    auto it = cache_.find(u);
+    if (it != cache_.end()) return it->second;
+    ++evaluations;
+    const Prediction p = on_times(sim_.run(settings(cand_, u)), rec_, sim_.describe());
+    const double v = obj_.evaluate(p).minus2loglik;
+    cache_[u] = v;
+    return v;
+  }
+
+  void batch(const std::vector<std::vector<double>>& us) {
+    std::vector<std::vector<double>> todo;
+    for (const auto& u : us) {
+      if (!cache_.count(u)) todo.push_back(u);
+    }
+    if (todo.empty()) return;
+    std::vector<ParameterSet> sets;
+    for (const auto& u : todo) sets.push_back(settings(cand_, u));
+    const std::vector<Series> out = sim_.run_batch(sets);
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      ++evaluations;
+      cache_[todo[i]] = obj_.evaluate(on_times(out[i], rec_, sim_.describe())).minus2loglik;
+    }
+  }
+
+  std::vector<double> optimise() {
+    const std::size_t d = cand_.parameters.size();
+    if (d == 0) return {};
+    if (d == 1) return {optimise_1d()};
+    return optimise_2d();
+  }
+
+  int evaluations = 0;
+
+ private:
+  double optimise_1d() {
+    const int g = std::max(3, opt_.grid_1d);
+    std::vector<std::vector<double>> grid;
+    for (int i = 0; i < g; ++i) grid.push_back({static_cast<double>(i) / (g - 1)});
+    batch(grid);
+    int best = 0;
+    for (int i = 1; i < g; ++i) {
+      if (value(grid[static_cast<std::size_t>(i)]) < value(grid[static_cast<std::size_t>(best)]))
+        best = i;
+    }
+    const double h = 1.0 / (g - 1);
+    double lo = std::max(0.0, (best - 1) * h), hi = std::min(1.0, (best + 1) * h);
+    double m = best * h;
+    if (best == 0 || best == g - 1) {
+      // At an end: look between the end and its neighbour for an interior bracket.
+      const double edge = best == 0 ? 0.0 : 1.0, nb = best == 0 ? h : 1.0 - h;
+      const double mid = 0.5 * (edge + nb);
+      if (value({mid}) >= value({edge})) return edge;
+      lo = std::min(edge, nb);
+      hi = std::max(edge, nb);
+      m = mid;
+      if (value({lo}) <= value({m}) || value({hi}) <= value({m}))
+        return value({lo}) < value({hi}) ? lo : hi;
+    }
+    return brent(lo, m, hi);
+  }
+
+  double brent(double lo, double m, double hi) {
+    gsl_function F;
+    F.function = [](double x, void* self) {
+      return static_cast<CandidateFitter*>(self)->value({x});
+    };
+    F.params = this;
+    gsl_min_fminimizer* s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+    gsl_min_fminimizer_set_with_values(s, &F, m, value({m}), lo, value({lo}), hi, value({hi}));
+    for (int it = 0; it < 60; ++it) {
+      if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
+      const double a = gsl_min_fminimizer_x_lower(s), b = gsl_min_fminimizer_x_upper(s);
+      if (gsl_min_test_interval(a, b, 1e-5, 0.0) == GSL_SUCCESS) break;
+    }
+    const double x = gsl_min_fminimizer_x_minimum(s);
+    gsl_min_fminimizer_free(s);
+    return x;
+  }
+
+  std::vector<double> optimise_2d() {
+    const int g = std::max(3, opt_.grid_2d);
+    std::vector<std::vector<double>> grid;
+    for (int i = 0; i < g; ++i) {
+      for (int j = 0; j < g; ++j) {
+        grid.push_back({static_cast<double>(i) / (g - 1), static_cast<double>(j) / (g - 1)});
+      }
+    }
+    batch(grid);
+    std::vector<double> start = grid.front();
+    for (const auto& u : grid) {
+      if (value(u) < value(start)) start = u;
+    }
+    gsl_multimin_function F;
+    F.n = 2;
+    F.f = [](const gsl_vector* x, void* self) {
+      return static_cast<CandidateFitter*>(self)->f({gsl_vector_get(x, 0), gsl_vector_get(x, 1)});
+    };
+    F.params = this;
+    gsl_vector* x = gsl_vector_alloc(2);
+    gsl_vector* step = gsl_vector_alloc(2);
+    gsl_vector_set(x, 0, start[0]);
+    gsl_vector_set(x, 1, start[1]);
+    gsl_vector_set_all(step, 0.5 / (g - 1));
+    gsl_multimin_fminimizer* s =
+        gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, 2);
+    gsl_multimin_fminimizer_set(s, &F, x, step);
+    for (int it = 0; it < 150; ++it) {
+      if (gsl_multimin_fminimizer_iterate(s) != GSL_SUCCESS) break;
+      if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(s), 1e-4) == GSL_SUCCESS) break;
+    }
+    std::vector<double> best = {std::clamp(gsl_vector_get(s->x, 0), 0.0, 1.0),
+                                std::clamp(gsl_vector_get(s->x, 1), 0.0, 1.0)};
+    gsl_multimin_fminimizer_free(s);
+    gsl_vector_free(x);
+    gsl_vector_free(step);
+    return best;
+  }
+
+  const Recording& rec_;
+  Simulator& sim_;
+  const Candidate& cand_;
+  const Objective& obj_;
+  const AttributionOptions& opt_;
+  std::map<std::vector<double>, double> cache_;
+
+  friend void intervals(CandidateFitter&, const Candidate&, const std::vector<double>&,
+                        CandidateFit&);
+};
+
+// Where, between u_hat and `bound`, −2 log L rises by the χ²₁ 95 % quantile.
+double profile_end(CandidateFitter& fit, double u_hat, double bound, double target, bool& hit) {
+  if (fit.value({bound}) < target) {
+    hit = true;
+    return bound;
+  }
+  hit = false;
+  double a = u_hat, b = bound;  // f(a) < target ≤ f(b)
+  for (int it = 0; it < 40 && std::abs(b - a) > 1e-5; ++it) {
+    const double m = 0.5 * (a + b);
+    if (fit.value({m}) < target) {
+      a = m;
+    } else {
+      b = m;
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+double dvalue_du(const CandidateParameter& p, double u) {
+  const double v = to_value(p, u);
+  return p.log_scale ? v * (std::log(p.upper) - std::log(p.lower)) : p.upper - p.lower;
+}
+
+void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<double>& u,
+               CandidateFit& out) {
+  const std::size_t d = cand.parameters.size();
+  out.correlation.assign(d, std::vector<double>(d, 0.0));
+  for (std::size_t i = 0; i < d; ++i) out.correlation[i][i] = 1.0;
+  if (d == 1) {
+    const double f0 = fit.value(u);
+    const double target = f0 + kChi2_95_1;
+    bool hit_lo = false, hit_hi = false;
+    const double ulo = profile_end(fit, u[0], 0.0, target, hit_lo);
+    const double uhi = profile_end(fit, u[0], 1.0, target, hit_hi);
+    ParameterEstimate e;
+    e.path = cand.parameters[0].path;
+    e.unit = cand.parameters[0].unit;
+    e.value = to_value(cand.parameters[0], u[0]);
+    e.lower95 = to_value(cand.parameters[0], ulo);
+    e.upper95 = to_value(cand.parameters[0], uhi);
+    // Standard error from the profile's width (exact for a quadratic profile).
+    e.se = std::abs(e.upper95 - e.lower95) / (2.0 * kZ975);
+    e.at_bound = hit_lo || hit_hi || u[0] <= 1e-6 || u[0] >= 1.0 - 1e-6;
+    e.method = "profile_likelihood";
+    out.estimates.push_back(e);
+    return;
+  }
+  if (d == 2) {
+    // Hessian of −2 log L in u by central differences (one-sided steps near a bound).
+    const double h = 0.01;
+    auto at = [&](double a, double b) { return fit.value({a, b}); };
+    double hs[2] = {h, h};
+    double c[2] = {u[0], u[1]};
+    for (int i = 0; i < 2; ++i) c[i] = std::clamp(c[i], h, 1.0 - h);
+    const double f0 = at(c[0], c[1]);
+    const double fxx = (at(c[0] + hs[0], c[1]) - 2 * f0 + at(c[0] - hs[0], c[1])) / (h * h);
+    const double fyy = (at(c[0], c[1] + hs[1]) - 2 * f0 + at(c[0], c[1] - hs[1])) / (h * h);
+    const double fxy = (at(c[0] + h, c[1] + h) - at(c[0] + h, c[1] - h) - at(c[0] - h, c[1] + h) +
+                        at(c[0] - h, c[1] - h)) /
+                       (4 * h * h);
+    // Covariance of u = (H/2)⁻¹, H the Hessian of −2 log L.
+    const double det = fxx * fyy - fxy * fxy;
+    double cov[2][2] = {{std::nan(""), std::nan("")}, {std::nan(""), std::nan("")}};
+    if (det > 0 && fxx > 0) {
+      cov[0][0] = 2 * fyy / det;
+      cov[1][1] = 2 * fxx / det;
+      cov[0][1] = cov[1][0] = -2 * fxy / det;
+      const double r = cov[0][1] / std::sqrt(cov[0][0] * cov[1][1]);
+      out.correlation[0][1] = out.correlation[1][0] = r;
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      const CandidateParameter& p = cand.parameters[i];
+      ParameterEstimate e;
+      e.path = p.path;
+      e.unit = p.unit;
+      e.value = to_value(p, u[i]);
+      e.method = "hessian";
+      const double su = std::sqrt(cov[i][i]);
+      e.se = su * dvalue_du(p, u[i]);
+      const double ulo = u[i] - kZ975 * su, uhi = u[i] + kZ975 * su;
+      e.lower95 = std::isfinite(su) ? to_value(p, ulo) : p.lower;
+      e.upper95 = std::isfinite(su) ? to_value(p, uhi) : p.upper;
+      e.at_bound =
+          !std::isfinite(su) || ulo <= 0.0 || uhi >= 1.0 || u[i] <= 1e-6 || u[i] >= 1.0 - 1e-6;
+      out.estimates.push_back(e);
+    }
+  }
+}
+
+double bic_of(const FitStats& st, int physics_params) {
+  const int k = st.parameters + physics_params;
+  return st.minus2loglik + k * std::log(static_cast<double>(st.innovations));
+}
+
+CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate& cand,
+                           const Objective& obj, const AttributionOptions& opt) {
+  CandidateFit out;
+  out.name = cand.name;
+  out.kind = cand.kind;
+  out.group = cand.group;
+  for (const auto& p : cand.paths()) {
+    if (!sim.supports(p)) out.supported = false;
+  }
+  if (!out.supported) return out;
+  CandidateFitter fitter(rec, sim, cand, obj, opt);
+  const std::vector<double> u = fitter.optimise();
+  intervals(fitter, cand, u, out);
+  out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
+  out.stats = obj.evaluate(out.fitted);
+  out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));
+  out.evaluations = fitter.evaluations + 1;
+  return out;
+}
+
+std::map<std::string, NoiseModel> noise_from_residual(const Recording& rec, const Prediction& p,
+                                                      const NoiseOptions& opt) {
+  std::map<std::string, NoiseModel> out;
+  for (const auto& s : rec.sensors) {
+    std::vector<double> e(rec.size());
+    for (std::size_t i = 0; i < e.size(); ++i) e[i] = s.values_c[i] - p.at(s.name)[i];
+    out[s.name] = fit_noise(e, opt);
+  }
+  return out;
+}
+
+Prediction with_offsets(const Prediction& p, const FitStats& st) {
+  Prediction q = p;
+  for (auto& [name, v] : q) {
+    for (double& x : v) x += st.offset_c.at(name);
+  }
+  return q;
+}
+
+double correlation_of_effects(const Prediction& a, const Prediction& b, const Prediction& base) {
+  double sab = 0, saa = 0, sbb = 0;
+  for (const auto& [name, va] : a) {
+    const auto& vb = b.at(name);
+    const auto& v0 = base.at(name);
+    // Centre each effect so that a pure offset difference does not count as similarity.
+    double ma = 0, mb = 0;
+    for (std::size_t i = 0; i < va.size(); ++i) {
+      ma += va[i] - v0[i];
+      mb += vb[i] - v0[i];
+    }
+    ma /= static_cast<double>(va.size());
+    mb /= static_cast<double>(va.size());
+    for (std::size_t i = 0; i < va.size(); ++i) {
+      const double x = va[i] - v0[i] - ma, y = vb[i] - v0[i] - mb;
+      sab += x * y;
+      saa += x * x;
+      sbb += y * y;
+    }
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+}  // namespace
+
+void AttributionOptions::validate() const {
+  locate.validate();
+  if (!(holdout_fraction >= 0.0 && holdout_fraction < 0.9)) {
+    throw core::InputError("holdout fraction " + std::to_string(holdout_fraction),
+                           "diagnose options", "give a fraction in [0, 0.9)");
+  }
+  if (!(delta_bic_min > 0.0) || !(group_margin >= 0.0)) {
+    throw core::InputError("ΔBIC thresholds", "diagnose options", "give positive thresholds");
+  }
+}
+
+Attribution attribute(const Recording& recording, Simulator& simulator,
+                      const std::vector<Candidate>& candidates, const AttributionOptions& options) {
+  options.validate();
+  gsl_set_error_handler_off();
+  Attribution out;
+  out.simulator = simulator.describe();
+  const std::size_t n = recording.size();
+
+  // Baseline, its offsets (from a white-noise GLS first: offsets do not depend on φ much),
+  // and the located mismatch on the offset-corrected residual.
+  out.baseline_prediction = on_times(simulator.run({}), recording, simulator.describe());
+  Objective obj;
+  obj.rec = &recording;
+  obj.rows = n;
+  for (const auto& s : recording.sensors) obj.noise[s.name] = NoiseModel{};
+  FitStats white_base = obj.evaluate(out.baseline_prediction);
+  out.before = locate(recording, with_offsets(out.baseline_prediction, white_base), options.locate);
+  for (const auto& s : out.before.sensors) obj.noise[s.sensor] = s.noise;
+
+  auto score_all = [&](std::vector<CandidateFit>& fits) {
+    out.baseline = obj.evaluate(out.baseline_prediction);
+    out.baseline.bic = bic_of(out.baseline, 0);
+    fits.clear();
+    for (const auto& c : candidates) {
+      CandidateFit f = fit_candidate(recording, simulator, c, obj, options);
+      if (f.supported) f.delta_bic = out.baseline.bic - f.stats.bic;
+      out.evaluations += f.evaluations;
+      fits.push_back(std::move(f));
+    }
+    std::stable_sort(fits.begin(), fits.end(), [](const CandidateFit& a, const CandidateFit& b) {
+      if (a.supported != b.supported) return a.supported;
+      return a.delta_bic > b.delta_bic;
+    });
+  };
+  std::vector<CandidateFit> fits;
+  score_all(fits);
+  if (options.refine_noise && !fits.empty() && fits.front().supported) {
+    // The noise model from the located segments still carries the mismatch's shape; the best
+    // fit's residual is the better estimate of the noise. All models are rescored with it so
+    // that their BICs stay comparable.
+    const Prediction& best =
+        fits.front().delta_bic > 0 ? fits.front().fitted : out.baseline_prediction;
+    obj.noise = noise_from_residual(recording, best, options.noise);
+    score_all(fits);
+  }
+  out.noise = obj.noise;
+  out.ranked = std::move(fits);
+  out.evaluations += 1;
+
+  const CandidateFit* best = out.best();
+  if (best == nullptr || !best->supported) {
+    out.verdict = out.before.significant() ? "unexplained" : "no_significant_missing_physics";
+    out.reason =
+        best == nullptr ? "no candidates given" : "no candidate is supported by " + out.simulator;
+    out.after = out.before;
+    return out;
+  }
+  for (auto& f : out.ranked) {
+    if (f.supported)
+      f.signature_correlation =
+          correlation_of_effects(f.fitted, best->fitted, out.baseline_prediction);
+  }
+  out.closest = best->name;
+  // Locate again with the final noise model (estimated from the best fit's residual): the
+  // first location estimated noise from the baseline residual itself, where a smooth mismatch
+  // reads as persistent noise. When the best fit is wrong its residual inflates that model,
+  // so the report keeps whichever of the two locations found the mismatch. The refit's
+  // residual is located with its own noise estimate (the final model would excuse it).
+  const LocateResult before_own = out.before;
+  const LocateResult before_refined = locate(
+      recording, with_offsets(out.baseline_prediction, out.baseline), options.locate, &obj.noise);
+  out.before = before_refined.significant() ? before_refined : before_own;
+  out.after = locate(recording, with_offsets(best->fitted, best->stats), options.locate);
+  double peak_before = 0.0;
+  for (const LocateResult* lr : {&before_own, &before_refined}) {
+    for (const auto& sl : lr->sensors) {
+      for (const auto& w : sl.windows) peak_before = std::max(peak_before, std::abs(w.peak_c));
+    }
+  }
+  if (best->delta_bic < options.delta_bic_min) {
+    if (out.before.significant()) {
+      out.verdict = "unexplained";
+      out.reason = "significant mismatch windows, but no candidate lowers BIC by more than " +
+                   std::to_string(options.delta_bic_min) + " (best: " + best->name + ", ΔBIC " +
+                   std::to_string(best->delta_bic) + ")";
+    } else {
+      out.verdict = "no_significant_missing_physics";
+      out.reason = "no significant mismatch window and no candidate lowers BIC by more than " +
+                   std::to_string(options.delta_bic_min);
+    }
+    out.after = out.before;
+    return out;
+  }
+
+  // Held-out check: refit the winner on the first part, predict the rest.
+  if (options.holdout_fraction > 0.0) {
+    const auto split = static_cast<std::size_t>(
+        std::floor((1.0 - options.holdout_fraction) * static_cast<double>(n)));
+    const Candidate* cand = nullptr;
+    for (const auto& c : candidates) {
+      if (c.name == best->name) cand = &c;
+    }
+    if (cand != nullptr && split >= 4 * options.locate.min_segment &&
+        n - split >= options.locate.min_segment) {
+      Objective train = obj;
+      train.rows = split;
+      CandidateFitter fitter(recording, simulator, *cand, train, options);
+      const std::vector<double> u = fitter.optimise();
+      out.evaluations += fitter.evaluations + 1;
+      const Prediction p = on_times(simulator.run(settings(*cand, u)), recording, out.simulator);
+      const FitStats st = train.evaluate(p);
+      out.holdout.done = true;
+      out.holdout.split_time_s = recording.time_s[split];
+      double train_sq = 0, hold_sq = 0, worst_p = 1.0, worst_mean = 0.0;
+      std::size_t count = 0;
+      for (const auto& s : recording.sensors) {
+        const double off = st.offset_c.at(s.name);
+        std::vector<double> r(n - split);
+        for (std::size_t i = 0; i < n; ++i) {
+          const double e = s.values_c[i] - p.at(s.name)[i] - off;
+          if (i < split) {
+            train_sq += e * e;
+          } else {
+            hold_sq += e * e;
+            r[i - split] = e;
+          }
+        }
+        const double m = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(r.size());
+        const double pv = obj.noise.at(s.name).mean_p_value(m, r.size());
+        if (pv < worst_p) {
+          worst_p = pv;
+          worst_mean = m;
+        }
+        ++count;
+      }
+      const double ns = static_cast<double>(count);
+      out.holdout.rmse_train_c = std::sqrt(train_sq / (ns * static_cast<double>(split)));
+      out.holdout.rmse_holdout_c = std::sqrt(hold_sq / (ns * static_cast<double>(n - split)));
+      out.holdout.ratio = out.holdout.rmse_holdout_c / std::max(out.holdout.rmse_train_c, 1e-12);
+      // Bonferroni over sensors for the held-out mean test.
+      out.holdout.p_value = std::min(1.0, worst_p * ns);
+      out.holdout.mean_residual_c = worst_mean;
+      out.holdout.ok = out.holdout.ratio <= options.holdout_rmse_ratio_max &&
+                       out.holdout.p_value >= options.holdout_alpha;
+    }
+  }
+
+  std::vector<std::string> problems;
+  double leftover = 0.0;
+  for (const auto& sl : out.after.sensors) {
+    for (const auto& w : sl.windows) leftover = std::max(leftover, std::abs(w.mean_c));
+  }
+  if (out.after.significant() && leftover > options.leftover_fraction_max * peak_before) {
+    problems.push_back("significant windows remain after the refit (largest mean " +
+                       std::to_string(leftover) + " K against a located peak of " +
+                       std::to_string(peak_before) + " K)");
+  }
+  if (best->stats.whiteness.p_value < options.whiteness_alpha) {
+    problems.push_back("refit residuals are not white (Ljung-Box p " +
+                       std::to_string(best->stats.whiteness.p_value) + ")");
+  }
+  if (!problems.empty()) {
+    out.verdict = "unexplained";
+    out.reason = "closest candidate " + best->name + " rejected: ";
+    for (std::size_t i = 0; i < problems.size(); ++i) out.reason += (i ? "; " : "") + problems[i];
+    return out;
+  }
+
+  out.verdict = "missing_physics";
+  std::vector<std::string> rivals;
+  for (std::size_t i = 1; i < out.ranked.size(); ++i) {
+    const auto& f = out.ranked[i];
+    if (f.supported && f.delta_bic >= best->delta_bic - options.group_margin)
+      rivals.push_back(f.name);
+  }
+  out.named = best->name;
+  out.members = {best->name};
+  for (const auto& r : rivals) {
+    const auto it = std::find_if(out.ranked.begin(), out.ranked.end(),
+                                 [&](const CandidateFit& f) { return f.name == r; });
+    if (!best->group.empty() && it->group == best->group) {
+      out.members.push_back(r);
+    } else {
+      out.ambiguous_with.push_back(r);
+    }
+  }
+  if (out.members.size() > 1) out.named = best->group;
+  out.reason = "ΔBIC " + std::to_string(best->delta_bic) + " for " + best->name;
+  if (out.members.size() > 1)
+    out.reason += "; not separable from the other members of group " + best->group;
+  if (!out.ambiguous_with.empty())
+    out.reason += "; rivals within the group margin outside the group";
+  if (out.holdout.done && !out.holdout.ok) out.reason += "; poor held-out fit: treat with caution";
+  return out;
+}
+
+core::Json Attribution::to_json(const Recording& recording) const {
+  core::Json j;
+  j["verdict"] = verdict;
+  j["named"] = named;
+  j["members"] = members;
+  j["ambiguous_with"] = ambiguous_with;
+  j["closest_candidate"] = closest;
+  j["reason"] = reason;
+  j["simulator"] = simulator;
+  j["simulations"] = evaluations;
+  auto stats_json = [](const FitStats& s) {
+    return core::Json{{"minus2loglik", s.minus2loglik},
+                      {"bic", s.bic},
+                      {"parameters", s.parameters},
+                      {"innovations", s.innovations},
+                      {"offset_c", s.offset_c},
+                      {"rmse_c", s.rmse_c},
+                      {"max_abs_error_c", s.max_abs_c},
+                      {"rmse_all_c", s.rmse_all_c},
+                      {"max_abs_error_all_c", s.max_abs_all_c},
+                      {"ljung_box",
+                       {{"q", s.whiteness.q},
+                        {"lags", s.whiteness.lags},
+                        {"df", s.whiteness.df},
+                        {"p_value", s.whiteness.p_value}}}};
+  };
+  j["baseline"] = stats_json(baseline);
+  core::Json noise_j;
+  for (const auto& [name, m] : noise) {
+    noise_j[name] = {{"ar_coefficients", m.phi},
+                     {"innovation_sd_c", std::sqrt(m.innovation_variance)},
+                     {"rho1", m.rho1}};
+  }
+  j["noise_model"] = noise_j;
+  j["candidates"] = core::Json::array();
+  for (const auto& f : ranked) {
+    core::Json c{
+        {"name", f.name}, {"kind", f.kind}, {"group", f.group}, {"supported", f.supported}};
+    if (f.supported) {
+      c["delta_bic"] = f.delta_bic;
+      c["fit"] = stats_json(f.stats);
+      c["signature_correlation_with_best"] = f.signature_correlation;
+      c["parameter_correlation"] = f.correlation;
+      c["simulations"] = f.evaluations;
+      c["estimates"] = core::Json::array();
+      for (const auto& e : f.estimates) {
+        c["estimates"].push_back({{"path", e.path},
+                                  {"unit", e.unit},
+                                  {"value", e.value},
+                                  {"ci95", {e.lower95, e.upper95}},
+                                  {"se", std::isfinite(e.se) ? core::Json(e.se) : core::Json()},
+                                  {"at_bound", e.at_bound},
+                                  {"method", e.method}});
+      }
+    }
+    j["candidates"].push_back(c);
+  }
+  j["holdout"] = {{"done", holdout.done},
+                  {"split_time_s", holdout.split_time_s},
+                  {"rmse_train_c", holdout.rmse_train_c},
+                  {"rmse_holdout_c", holdout.rmse_holdout_c},
+                  {"ratio", holdout.ratio},
+                  {"mean_residual_c", holdout.mean_residual_c},
+                  {"p_value", holdout.p_value},
+                  {"ok", holdout.ok}};
+  j["located_before"] = before.to_json(recording);
+  j["located_after"] = after.to_json(recording);
+  if (const CandidateFit* b = best();
+      b != nullptr && b->supported && verdict == "missing_physics") {
+    j["improvement"] = {{"rmse_before_c", baseline.rmse_all_c},
+                        {"rmse_after_c", b->stats.rmse_all_c},
+                        {"rmse_ratio", baseline.rmse_all_c / std::max(b->stats.rmse_all_c, 1e-12)},
+                        {"max_error_before_c", baseline.max_abs_all_c},
+                        {"max_error_after_c", b->stats.max_abs_all_c},
+                        {"delta_bic", b->delta_bic}};
+  }
+  return j;
+}
+
+}  // namespace icedrill::diagnose
