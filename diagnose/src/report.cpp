@@ -1,0 +1,162 @@
+#include "icedrill/diagnose/report.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "icedrill/core/atomic_file.h"
+#include "icedrill/core/csv.h"
+#include "icedrill/core/error.h"
+#include "icedrill/core/schema.h"
+
+namespace icedrill::diagnose {
+namespace {
+
+std::string num(double v, int prec = 4) {
+  std::ostringstream s;
+  s.precision(prec);
+  s << v;
+  return s.str();
+}
+
+std::string figure(const Recording& rec, const std::map<std::string, std::vector<double>>& base,
+                   const std::map<std::string, std::vector<double>>* refit,
+                   const LocateResult& located) {
+  core::CsvTable t;
+  t.header.push_back("time_s");
+  for (const auto& s : rec.sensors) {
+    for (const char* k : {"_recording_c", "_baseline_c", "_refit_c", "_residual_c", "_window"}) {
+      t.header.push_back(s.name + k);
+    }
+  }
+  for (std::size_t i = 0; i < rec.size(); ++i) {
+    std::vector<std::string> row{num(rec.time_s[i], 10)};
+    for (const auto& s : rec.sensors) {
+      const double b = base.at(s.name)[i];
+      row.push_back(num(s.values_c[i], 10));
+      row.push_back(num(b, 10));
+      row.push_back(refit != nullptr ? num(refit->at(s.name)[i], 10) : "");
+      row.push_back(num(s.values_c[i] - b, 10));
+      int in = 0;
+      for (const auto& sl : located.sensors) {
+        if (sl.sensor != s.name) continue;
+        for (const auto& w : sl.windows) in |= (i >= w.first && i <= w.last);
+      }
+      row.push_back(std::to_string(in));
+    }
+    t.rows.push_back(std::move(row));
+  }
+  return core::to_csv(t);
+}
+
+void windows_md(std::ostringstream& md, const LocateResult& located) {
+  md << "| sensor | phase | from (s) | to (s) | mean residual (K) | peak (K) | t | n_eff | p "
+        "(adj.) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  bool any = false;
+  for (const auto& s : located.sensors) {
+    for (const auto& w : s.windows) {
+      any = true;
+      md << "| " << s.sensor << " | " << w.phase << " | " << num(w.t_start) << " | " << num(w.t_end)
+         << " | " << num(w.mean_c, 3) << " | " << num(w.peak_c, 3) << " | " << num(w.t_statistic, 3)
+         << " | " << num(w.n_eff, 3) << " | " << num(w.p_value, 2) << " |\n";
+    }
+  }
+  if (!any) md << "| (none) | | | | | | | | |\n";
+  md << "\nNoise model per sensor: ";
+  for (const auto& s : located.sensors) {
+    md << s.sensor << ": AR(" << s.noise.order() << "), rho1 " << num(s.noise.rho1, 3) << ", sd "
+       << num(std::sqrt(s.noise.variance), 3) << " K, n_eff " << num(s.n_eff, 4) << " of "
+       << s.residual.size() << "; ";
+  }
+  md << "\n";
+}
+
+}  // namespace
+
+DiagnosisReport make_report(const Recording& recording,
+                            const std::map<std::string, std::vector<double>>& baseline,
+                            const LocateResult& located, const std::string& note) {
+  DiagnosisReport r;
+  r.json = {{"schema_version", 1},
+            {"recording", recording.source},
+            {"mode", "locate_only"},
+            {"verdict", located.significant() ? "mismatch_located" : "no_significant_mismatch"},
+            {"note", note},
+            {"located", located.to_json(recording)}};
+  std::ostringstream md;
+  md << "# Diagnosis of " << recording.source << "\n\n"
+     << "**Locate only** — " << note << "\n\n"
+     << "Verdict: " << r.json["verdict"].get<std::string>() << "\n\n## Located mismatch\n\n";
+  windows_md(md, located);
+  md << "\nFigure data: figure.csv (recording, baseline, residual, windows per sensor).\n";
+  r.markdown = md.str();
+  r.figure_csv = figure(recording, baseline, nullptr, located);
+  return r;
+}
+
+DiagnosisReport make_report(const Recording& recording, const Attribution& a) {
+  DiagnosisReport r;
+  r.json = a.to_json(recording);
+  r.json["schema_version"] = 1;
+  r.json["recording"] = recording.source;
+  r.json["mode"] = "full";
+  std::ostringstream md;
+  md << "# Diagnosis of " << recording.source << "\n\n"
+     << "Simulator: " << a.simulator << " (" << a.evaluations << " simulations)\n\n"
+     << "**Verdict: " << a.verdict << "**";
+  if (!a.named.empty()) md << " — " << a.named;
+  md << "\n\n" << a.reason << "\n\n## Located mismatch (baseline)\n\n";
+  windows_md(md, a.before);
+  md << "\n## Candidates (ranked by ΔBIC on prewhitened residuals)\n\n"
+     << "| candidate | group | ΔBIC | estimate [95 % interval] | RMSE (K) | corr. with best |\n"
+        "|---|---|---|---|---|---|\n";
+  for (const auto& f : a.ranked) {
+    md << "| " << f.name << " | " << f.group << " | ";
+    if (!f.supported) {
+      md << "not supported by the simulator | | | |\n";
+      continue;
+    }
+    md << num(f.delta_bic, 4) << " | ";
+    for (const auto& e : f.estimates) {
+      md << e.path << " = " << num(e.value) << " [" << num(e.lower95) << ", " << num(e.upper95)
+         << "] " << e.unit << (e.at_bound ? " (at bound)" : "") << "; ";
+    }
+    md << " | " << num(f.stats.rmse_all_c, 3) << " | " << num(f.signature_correlation, 3) << " |\n";
+  }
+  if (const CandidateFit* b = a.best(); b != nullptr && b->supported) {
+    md << "\n## Refit with " << b->name << "\n\n"
+       << "RMSE " << num(a.baseline.rmse_all_c, 3) << " K -> " << num(b->stats.rmse_all_c, 3)
+       << " K; max error " << num(a.baseline.max_abs_all_c, 3) << " K -> "
+       << num(b->stats.max_abs_all_c, 3) << " K; ΔBIC " << num(b->delta_bic, 4) << "; Ljung-Box p "
+       << num(b->stats.whiteness.p_value, 3) << "\n\n";
+    if (a.holdout.done) {
+      md << "Held-out check (fit before " << num(a.holdout.split_time_s) << " s): RMSE "
+         << num(a.holdout.rmse_train_c, 3) << " K in the fit part, "
+         << num(a.holdout.rmse_holdout_c, 3) << " K held out (ratio " << num(a.holdout.ratio, 3)
+         << ", mean-residual p " << num(a.holdout.p_value, 3)
+         << "): " << (a.holdout.ok ? "ok" : "POOR") << "\n\n";
+    }
+    md << "Windows left after the refit:\n\n";
+    windows_md(md, a.after);
+  }
+  md << "\nFigure data: figure.csv (recording, baseline, refit, residual, windows).\n";
+  r.markdown = md.str();
+  const CandidateFit* b = a.best();
+  r.figure_csv = figure(recording, a.baseline_prediction,
+                        b != nullptr && b->supported ? &b->fitted : nullptr, a.before);
+  return r;
+}
+
+void write_report(const std::filesystem::path& dir, const DiagnosisReport& report) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    throw core::InputError("cannot create output folder " + dir.string(), ec.message(),
+                           "choose a writable -o folder");
+  }
+  core::write_file_atomic(dir / "diagnosis.json", report.json.dump(2) + "\n");
+  core::write_file_atomic(dir / "report.md", report.markdown);
+  core::write_file_atomic(dir / "figure.csv", report.figure_csv);
+}
+
+}  // namespace icedrill::diagnose

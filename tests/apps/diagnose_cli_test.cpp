@@ -1,0 +1,92 @@
+// `icedrill diagnose` command-line contract: bad input is one line on stderr, exit code 2 and
+// no output; a locate-only run against a CSV baseline writes the three report files.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "support/cli.h"
+
+namespace {
+
+using icedrill::testing::line_count;
+using icedrill::testing::run_cli;
+using icedrill::testing::temp_dir;
+
+void write(const std::filesystem::path& p, const std::string& s) {
+  std::ofstream(p) << s;
+}
+
+std::string series(double shift_after, int n = 400) {
+  std::string s = "time_s,bit_c,phase\n";
+  for (int i = 0; i < n; ++i) {
+    const double t = 0.5 * i;
+    const double v =
+        -115.0 + 0.3 * t + (t >= 100 && t < 150 ? shift_after : 0.0) + 0.02 * (((i * 7919) % 11) - 5);
+    s += std::to_string(t) + "," + std::to_string(v) + "," + (t < 160 ? "drill" : "dwell") + "\n";
+  }
+  return s;
+}
+
+struct Files {
+  std::filesystem::path dir, rec, base, scen, out;
+};
+
+Files setup(const std::string& name, const std::string& rec_text, double duration = 250.0) {
+  Files f;
+  f.dir = temp_dir(name);
+  f.rec = f.dir / "rec.csv";
+  f.base = f.dir / "base.csv";
+  f.scen = f.dir / "scenario.json";
+  f.out = f.dir / "diag";
+  write(f.rec, rec_text);
+  write(f.base, series(0.0));
+  write(f.scen,
+        R"({"schema_version": 1, "protocol": {"duration_s": )" + std::to_string(duration) + "}}");
+  return f;
+}
+
+std::string args(const Files& f, const std::string& extra = "") {
+  return "diagnose --recording '" + f.rec.string() + "' --scenario '" + f.scen.string() +
+         "' --baseline '" + f.base.string() + "' -o '" + f.out.string() + "' " + extra;
+}
+
+void expect_bad_input(const Files& f, const std::string& needle, const std::string& extra = "") {
+  const auto r = run_cli(args(f, extra));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("icedrill: error: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(f.out)) << "output left behind";
+}
+
+TEST(DiagnoseCli, LocatesAShiftAndWritesTheReport) {
+  const Files f = setup("diag-ok", series(2.0));
+  const auto r = run_cli(args(f, "--json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"mismatch_located\""), std::string::npos) << r.out;
+  for (const char* file : {"diagnosis.json", "report.md", "figure.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(f.out / file)) << file;
+  }
+}
+
+TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
+  expect_bad_input(setup("diag-mono", "time_s,bit_c\n0,1\n1,1\n0.5,1\n"), "non-monotonic time");
+  expect_bad_input(setup("diag-dup", "time_s,bit_c\n0,1\n1,1\n1,1\n"), "duplicate time");
+  expect_bad_input(setup("diag-nan", "time_s,bit_c\n0,1\n1,hot\n2,1\n"), "not a finite number");
+  expect_bad_input(setup("diag-unit", "time_s,bit [K]\n0,100\n1,100\n2,100\n"),
+                   "not degrees Celsius");
+  expect_bad_input(setup("diag-long", series(0.0), 100.0), "longer than the scenario");
+  expect_bad_input(setup("diag-sensor", "time_s,thermistor_c\n0,1\n1,1\n2,1\n"),
+                   "sensor 'thermistor'");
+  expect_bad_input(setup("diag-cand", series(0.0)), "unknown candidate 'warp'",
+                   "--candidates convection,warp");
+}
+
+TEST(DiagnoseCli, HelpHasExamples) {
+  const auto r = run_cli("diagnose --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("Examples:"), std::string::npos);
+}
+
+}  // namespace
