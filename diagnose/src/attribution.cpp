@@ -80,10 +80,12 @@ double to_value(const CandidateParameter& p, double u) {
   return p.lower + u * (p.upper - p.lower);
 }
 
-ParameterSet settings(const Candidate& c, const std::vector<double>& u) {
-  ParameterSet s = c.fixed;
+SimSettings settings(const Candidate& c, const std::vector<double>& u) {
+  SimSettings s;
+  s.enable_terms = c.terms;
+  s.values = c.fixed;
   for (std::size_t i = 0; i < c.parameters.size(); ++i) {
-    s[c.parameters[i].path] = to_value(c.parameters[i], u[i]);
+    s.values[c.parameters[i].path] = to_value(c.parameters[i], u[i]);
   }
   return s;
 }
@@ -122,7 +124,7 @@ class CandidateFitter {
       if (!cache_.count(u)) todo.push_back(u);
     }
     if (todo.empty()) return;
-    std::vector<ParameterSet> sets;
+    std::vector<SimSettings> sets;
     for (const auto& u : todo) sets.push_back(settings(cand_, u));
     const std::vector<Series> out = sim_.run_batch(sets);
     for (std::size_t i = 0; i < todo.size(); ++i) {
@@ -339,6 +341,9 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   out.group = cand.group;
   for (const auto& p : cand.paths()) {
     if (!sim.supports(p)) out.supported = false;
+  }
+  for (const auto& t : cand.terms) {
+    if (!sim.supports_term(t)) out.supported = false;
   }
   if (!out.supported) return out;
   CandidateFitter fitter(rec, sim, cand, obj, opt);

@@ -32,6 +32,7 @@ core::Json Candidate::to_json() const {
   j["kind"] = kind;
   j["group"] = group;
   j["description"] = description;
+  j["terms"] = terms;
   j["fixed"] = core::Json::object();
   for (const auto& [p, v] : fixed) j["fixed"][p] = v;
   j["parameters"] = core::Json::array();
@@ -53,63 +54,74 @@ std::vector<Candidate> default_candidate_library() {
        "heat_term",
        "gas_heat_loss",
        "convection to the rig gas from exposed drill and bed surfaces, q = h (T - T_gas)",
-       {{"heat.convection.enabled", true}},
+       {"convection"},
+       {},
        {{"heat.convection.coefficient", "W/(m2 K)", 0.5, 50.0, true}}},
       {"radiation",
        "heat_term",
        "gas_heat_loss",
        "radiation to the environment, q = eps sigma (T^4 - T_env^4)",
-       {{"heat.radiation.enabled", true}},
+       {"radiation"},
+       {},
        {{"materials.drill.emissivity", "1", 0.02, 1.0, false}}},
       {"drill_string_sink",
        "heat_term",
        "",
-       "heat leak from the top drill element into the drill string and drive",
-       {{"heat.drill_string_sink.enabled", true}},
-       {{"heat.drill_string_sink.conductance", "W/K", 1e-3, 1.0, true}}},
+       "heat leak from the top drill element into the drill string and drive, Q = G theta",
+       {"drill_string"},
+       {{"heat.drill_string.mode", "conductance"}},
+       {{"heat.drill_string.conductance_w_per_k", "W/K", 1e-3, 1.0, true}}},
       {"drive_power_heat",
        "heat_term",
        "bit_heat_input",
        "bit heat source tied to drive power, P = eta torque omega",
-       {{"heat.drive_power.enabled", true}},
-       {{"heat.drive_power.efficiency", "1", 0.0, 1.0, false}}},
+       {"bit_source"},
+       {{"heat.bit_source.mode", "drive_power"}},
+       {{"heat.bit_source.efficiency", "1", 0.0, 1.0, false}}},
       {"sublimation",
        "heat_term",
        "",
        "ice sublimation sink (Hertz-Knudsen, Murphy-Koop), latent heat L_s/M_w",
-       {{"heat.sublimation.enabled", true}},
-       {{"heat.sublimation.coefficient", "1", 1e-3, 1.0, true}}},
+       {"ice"},
+       {},
+       {{"heat.ice.alpha", "1", 1e-3, 1.0, true}}},
       {"temperature_dependent_properties",
        "heat_term",
        "",
        "temperature-dependent c_p and k of regolith and steel (Hayne 2017, NIST 304)",
+       {},
        {{"materials.soil.cp_model", "hayne2017"},
         {"materials.soil.k_model", "hayne2017"},
-        {"materials.drill.cp_model", "nist_304"},
-        {"materials.drill.k_model", "nist_304"}},
+        {"materials.drill.cp_model", "nist304"},
+        {"materials.drill.k_model", "nist304"}},
        {}},
       {"sensor_lag",
        "heat_term",
        "",
        "first-order bit thermocouple, tau dT_m/dt = T - T_m",
-       {{"heat.sensor.enabled", true}},
-       {{"heat.sensor.time_constant", "s", 0.1, 60.0, true}}},
+       {"sensor_lag"},
+       {},
+       {{"heat.sensor_lag.time_constant_s", "s", 0.1, 60.0, true}}},
       {"contact_conductance",
        "miscalibration",
        "contact_conduction",
-       "contact conductance scale (contact-radius correction, E* of the conductivities)",
+       "contact conductance through the real shear modulus of the contact-radius correction "
+       "(a ~ G_real^(-1/3))",
        {},
-       {{"heat.contact_conduction.scale", "1", 0.1, 10.0, true}}},
+       {},
+       {{"heat.contact_conduction.real_shear_modulus", "Pa", 4e7, 1e10, true}}},
       {"heat_partition",
        "miscalibration",
        "bit_heat_input",
-       "fraction of frictional heat that goes to the drill (effusivity partition override)",
+       "fraction of frictional heat that goes to the drill (fixed instead of effusivity)",
        {},
-       {{"heat.friction.partition_to_drill", "1", 0.0, 1.0, false}}},
+       {{"heat.friction.partition", "fixed"}},
+       {{"heat.friction.drill_fraction", "1", 0.0, 1.0, false}}},
       {"soil_conductivity",
        "miscalibration",
        "contact_conduction",
        "particle thermal conductivity K_p",
+       {},
        {},
        {{"materials.soil.thermal_conductivity", "W/(m K)", 1.0, 100.0, true}}},
       {"soil_specific_heat",
@@ -117,17 +129,20 @@ std::vector<Candidate> default_candidate_library() {
        "",
        "particle specific heat C_p",
        {},
+       {},
        {{"materials.soil.specific_heat", "J/(kg K)", 200.0, 1000.0, false}}},
       {"drill_conductivity",
        "miscalibration",
        "",
        "drill thermal conductivity K_g",
        {},
+       {},
        {{"materials.drill.thermal_conductivity", "W/(m K)", 5.0, 50.0, false}}},
       {"drill_specific_heat",
        "miscalibration",
        "",
        "drill specific heat C_g",
+       {},
        {},
        {{"materials.drill.specific_heat", "J/(kg K)", 400.0, 800.0, false}}},
   };
@@ -168,13 +183,22 @@ std::vector<Candidate> parse_candidate_library(const core::Json& doc, const std:
   for (std::size_t i = 0; i < arr.size(); ++i) {
     const std::string where = source + ": candidates[" + std::to_string(i) + "]";
     const core::Json& c = arr[i];
-    core::check_known_keys(c, {"name", "kind", "group", "description", "fixed", "parameters"},
-                           where);
+    core::check_known_keys(
+        c, {"name", "kind", "group", "description", "terms", "fixed", "parameters"}, where);
     Candidate cand;
     cand.name = core::require_string(c, "name", where);
     cand.kind = core::string_or(c, "kind", "heat_term", where);
     cand.group = core::string_or(c, "group", "", where);
     cand.description = core::string_or(c, "description", "", where);
+    if (c.contains("terms")) {
+      for (const auto& t : c["terms"]) {
+        if (!t.is_string()) {
+          throw core::InputError("terms entry " + t.dump() + " is not a name", where,
+                                 "list heat-term names as strings");
+        }
+        cand.terms.push_back(t.get<std::string>());
+      }
+    }
     if (c.contains("fixed")) {
       for (const auto& [k, v] : c["fixed"].items()) cand.fixed[k] = v;
     }

@@ -52,7 +52,7 @@ Recording make_recording(const Series& truth, std::uint64_t seed, const NoiseSpe
   return rec;
 }
 
-Series truth_run(const ParameterSet& hidden, std::uint64_t seed, LumpedTruthExtras extras = {}) {
+Series truth_run(const SimSettings& hidden, std::uint64_t seed, LumpedTruthExtras extras = {}) {
   // The truth differs from the baseline's model beyond the hidden effect: a 5× finer step and
   // a seed-dependent ripple of the power (the stand-in for a different bed seed).
   core::Rng rng(seed * 7919 + 1);
@@ -78,9 +78,9 @@ void print(const Attribution& a) {
 }
 
 struct EffectCase {
-  std::string effect;   // candidate that was hidden
-  ParameterSet hidden;  // what the truth run switched on
-  std::string path;     // the parameter whose truth the interval must cover
+  std::string effect;  // candidate that was hidden
+  SimSettings hidden;  // what the truth run switched on
+  std::string path;    // the parameter whose truth the interval must cover
   double truth;
 };
 
@@ -120,32 +120,38 @@ void expect_diagnosed(const EffectCase& c, std::uint64_t seed) {
 }
 
 const std::vector<EffectCase>& effect_cases() {
-  static const std::vector<EffectCase> cases = {
-      {"convection",
-       {{"heat.convection.enabled", true}, {"heat.convection.coefficient", 10.0}},
-       "heat.convection.coefficient",
-       10.0},
-      {"drill_string_sink",
-       {{"heat.drill_string_sink.enabled", true}, {"heat.drill_string_sink.conductance", 0.3}},
-       "heat.drill_string_sink.conductance",
-       0.3},
-      {"sensor_lag",
-       {{"heat.sensor.enabled", true}, {"heat.sensor.time_constant", 8.0}},
-       "heat.sensor.time_constant",
-       8.0},
-      {"drive_power_heat",
-       {{"heat.drive_power.enabled", true}, {"heat.drive_power.efficiency", 0.3}},
-       "heat.drive_power.efficiency",
-       0.3},
-      {"soil_specific_heat",
-       {{"materials.soil.specific_heat", 900.0}},
-       "materials.soil.specific_heat",
-       900.0},
-      {"contact_conductance",
-       {{"heat.contact_conduction.scale", 2.5}},
-       "heat.contact_conduction.scale",
-       2.5},
-  };
+  // Built one by one: GCC 12 warns (maybe-uninitialized, a known false positive) on the
+  // nested brace initialisation of maps inside aggregates.
+  static const std::vector<EffectCase> cases = [] {
+    auto make = [](std::string effect, std::vector<std::string> terms, ParameterSet values,
+                   std::string path, double truth) {
+      EffectCase c;
+      c.effect = std::move(effect);
+      c.hidden.enable_terms = std::move(terms);
+      c.hidden.values = std::move(values);
+      c.path = std::move(path);
+      c.truth = truth;
+      return c;
+    };
+    std::vector<EffectCase> v;
+    v.push_back(make("convection", {"convection"}, {{"heat.convection.coefficient", 10.0}},
+                     "heat.convection.coefficient", 10.0));
+    v.push_back(make(
+        "drill_string_sink", {"drill_string"},
+        {{"heat.drill_string.mode", "conductance"}, {"heat.drill_string.conductance_w_per_k", 0.3}},
+        "heat.drill_string.conductance_w_per_k", 0.3));
+    v.push_back(make("sensor_lag", {"sensor_lag"}, {{"heat.sensor_lag.time_constant_s", 8.0}},
+                     "heat.sensor_lag.time_constant_s", 8.0));
+    v.push_back(make("drive_power_heat", {"bit_source"}, {{"heat.bit_source.efficiency", 0.3}},
+                     "heat.bit_source.efficiency", 0.3));
+    v.push_back(make("soil_specific_heat", {}, {{"materials.soil.specific_heat", 900.0}},
+                     "materials.soil.specific_heat", 900.0));
+    // G_real 3e9/15.625 Pa: 2.5× the default contact conductance.
+    v.push_back(make("contact_conductance", {},
+                     {{"heat.contact_conduction.real_shear_modulus", 3e9 / 15.625}},
+                     "heat.contact_conduction.real_shear_modulus", 3e9 / 15.625));
+    return v;
+  }();
   return cases;
 }
 
@@ -201,7 +207,7 @@ TEST(AttributionSurrogate, CandidatesTheSimulatorCannotApplyAreSkipped) {
   Candidate odd;
   odd.name = "gas_in_gaps";
   odd.kind = "heat_term";
-  odd.fixed = {{"heat.gas_gap.enabled", true}};
+  odd.terms = {"gas_gap"};
   odd.parameters = {{"heat.gas_gap.knudsen_beta", "1", 0.1, 10.0, true}};
   const Recording rec = make_recording(truth_run({}, 3), 3);
   const Attribution a = attribute(rec, sim, {odd});

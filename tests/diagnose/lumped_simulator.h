@@ -10,10 +10,10 @@
 //   τ dT_m/dt = T_b − T_m            (sensor lag; T_m = T_b when the sensor term is off)
 //
 // P_f = 25 W while drilling (0–80 s), 0 in the dwell; P_d = 40 W drive power (same profile);
-// G_bs = 4e-3·s·K_p, G_sf = 2e-3·s·K_p (s = contact-conductance scale: s and K_p are exactly
-// collinear here, as they are in Eq. 1); G_br = 7e-3·K_g; losses = h A (T − T_gas) +
-// ε σ A (T⁴ − T_env⁴); C = m c, with c(T) from Hayne 2017 (soil) and a fit through PHYSICS.md's
-// 304 steel values when temperature-dependent properties are on.
+// G_bs = 4e-3·s·K_p, G_sf = 2e-3·s·K_p (s = (3e9 Pa / G_real)^(1/3), the contact-radius
+// correction: s and K_p are exactly collinear here, as they are in Eq. 1); G_br = 7e-3·K_g; losses
+// = h A (T − T_gas) + ε σ A (T⁴ − T_env⁴); C = m c, with c(T) from Hayne 2017 (soil) and a fit
+// through PHYSICS.md's 304 steel values when temperature-dependent properties are on.
 #pragma once
 
 #include <cmath>
@@ -41,21 +41,24 @@ class LumpedSimulator : public Simulator {
       : base_(std::move(base)), dt_(dt), out_(output_step), duration_(duration), x_(extras) {}
 
   bool supports(const std::string& path) const override { return known().count(path) > 0; }
+  bool supports_term(const std::string& term) const override {
+    static const std::set<std::string> t = {"convection", "radiation", "drill_string",
+                                            "bit_source", "ice",       "sensor_lag"};
+    return t.count(term) > 0;
+  }
   std::string describe() const override { return "lumped test simulator (tests/diagnose)"; }
   int runs = 0;
 
-  Series run(const ParameterSet& overrides) override {
+  Series run(const SimSettings& settings) override {
     ++runs;
     ParameterSet p = base_;
-    for (const auto& [k, v] : overrides) p[k] = v;
+    for (const auto& [k, v] : settings.values) p[k] = v;
+    std::set<std::string> terms(settings.enable_terms.begin(), settings.enable_terms.end());
     auto num = [&](const std::string& k, double d) {
       auto it = p.find(k);
       return it == p.end() ? d : it->second.get<double>();
     };
-    auto on = [&](const std::string& k) {
-      auto it = p.find(k);
-      return it != p.end() && it->second.is_boolean() && it->second.get<bool>();
-    };
+    auto on = [&](const std::string& term) { return terms.count(term) > 0; };
     auto str = [&](const std::string& k) {
       auto it = p.find(k);
       return it != p.end() && it->second.is_string() ? it->second.get<std::string>() : "";
@@ -64,20 +67,19 @@ class LumpedSimulator : public Simulator {
     const double cs = num("materials.soil.specific_heat", 600.0);
     const double kg = num("materials.drill.thermal_conductivity", 27.5);
     const double cd = num("materials.drill.specific_heat", 600.0);
-    const double scale = num("heat.contact_conduction.scale", 1.0);
-    const double beta = num("heat.friction.partition_to_drill", 0.6);
-    const double eta =
-        on("heat.drive_power.enabled") ? num("heat.drive_power.efficiency", 0.5) : 0.0;
-    const double h = on("heat.convection.enabled") ? num("heat.convection.coefficient", 5.0) : 0.0;
-    const double eps = on("heat.radiation.enabled") ? num("materials.drill.emissivity", 0.4) : 0.0;
-    const double ksink = on("heat.drill_string_sink.enabled")
-                             ? num("heat.drill_string_sink.conductance", 0.05)
-                             : 0.0;
-    const double alpha_s =
-        on("heat.sublimation.enabled") ? num("heat.sublimation.coefficient", 1.0) : 0.0;
-    const double tau = on("heat.sensor.enabled") ? num("heat.sensor.time_constant", 5.0) : 0.0;
+    // Contact-radius correction a ∝ G_real^(-1/3): conductance relative to the default 3e9 Pa.
+    const double scale = std::cbrt(3e9 / num("heat.contact_conduction.real_shear_modulus", 3e9));
+    const double beta =
+        str("heat.friction.partition") == "fixed" ? num("heat.friction.drill_fraction", 0.5) : 0.6;
+    const double eta = on("bit_source") ? num("heat.bit_source.efficiency", 0.5) : 0.0;
+    const double h = on("convection") ? num("heat.convection.coefficient", 5.0) : 0.0;
+    const double eps = on("radiation") ? num("materials.drill.emissivity", 0.4) : 0.0;
+    const double ksink =
+        on("drill_string") ? num("heat.drill_string.conductance_w_per_k", 0.05) : 0.0;
+    const double alpha_s = on("ice") ? num("heat.ice.alpha", 1.0) : 0.0;
+    const double tau = on("sensor_lag") ? num("heat.sensor_lag.time_constant_s", 5.0) : 0.0;
     const bool soil_t = str("materials.soil.cp_model") == "hayne2017";
-    const bool steel_t = str("materials.drill.cp_model") == "nist_304";
+    const bool steel_t = str("materials.drill.cp_model") == "nist304";
 
     const double K0 = core::units::kZeroCelsius;
     const double m_b = 0.1, m_r = 0.3, m_s = 0.05;
@@ -167,20 +169,17 @@ class LumpedSimulator : public Simulator {
                                             "materials.soil.specific_heat",
                                             "materials.drill.thermal_conductivity",
                                             "materials.drill.specific_heat",
-                                            "heat.contact_conduction.scale",
-                                            "heat.friction.partition_to_drill",
-                                            "heat.drive_power.enabled",
-                                            "heat.drive_power.efficiency",
-                                            "heat.convection.enabled",
+                                            "heat.contact_conduction.real_shear_modulus",
+                                            "heat.friction.partition",
+                                            "heat.friction.drill_fraction",
+                                            "heat.bit_source.mode",
+                                            "heat.bit_source.efficiency",
                                             "heat.convection.coefficient",
-                                            "heat.radiation.enabled",
                                             "materials.drill.emissivity",
-                                            "heat.drill_string_sink.enabled",
-                                            "heat.drill_string_sink.conductance",
-                                            "heat.sublimation.enabled",
-                                            "heat.sublimation.coefficient",
-                                            "heat.sensor.enabled",
-                                            "heat.sensor.time_constant",
+                                            "heat.drill_string.mode",
+                                            "heat.drill_string.conductance_w_per_k",
+                                            "heat.ice.alpha",
+                                            "heat.sensor_lag.time_constant_s",
                                             "materials.soil.cp_model",
                                             "materials.soil.k_model",
                                             "materials.drill.cp_model",

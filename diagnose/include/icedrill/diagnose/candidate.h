@@ -24,7 +24,8 @@ struct Candidate {
   std::string kind;   // "heat_term" or "miscalibration"
   std::string group;  // declared indistinguishable group, or "" when none
   std::string description;
-  ParameterSet fixed;  // switches applied with it (e.g. heat.convection.enabled = true)
+  std::vector<std::string> terms;  // heat terms it switches on (engine term-registry names)
+  ParameterSet fixed;              // values set with it (e.g. heat.friction.partition = "fixed")
   std::vector<CandidateParameter> parameters;  // 0–2 fitted parameters
 
   // Every path the candidate touches.
@@ -40,7 +41,7 @@ std::vector<Candidate> default_candidate_library();
 std::vector<Candidate> select_candidates(const std::vector<Candidate>& library,
                                          const std::string& list);
 // A library file: {"schema_version": 1, "candidates": [{name, kind, group, description,
-// fixed: {path: value}, parameters: [{path, unit, lower, upper, log_scale}]}]}.
+// terms: [name], fixed: {path: value}, parameters: [{path, unit, lower, upper, log_scale}]}]}.
 std::vector<Candidate> parse_candidate_library(const core::Json& doc, const std::string& source);
 
 }  // namespace icedrill::diagnose

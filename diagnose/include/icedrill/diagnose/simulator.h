@@ -17,14 +17,22 @@ namespace icedrill::diagnose {
 // strings, e.g. {"heat.convection.enabled": true}).
 using ParameterSet = std::map<std::string, core::Json>;
 
+// One re-simulation request: heat terms to switch on in addition to the scenario's own
+// `heat.terms` (names of the engine's term registry, e.g. "convection"), and values to set.
+struct SimSettings {
+  std::vector<std::string> enable_terms;
+  ParameterSet values;
+  bool empty() const { return enable_terms.empty() && values.empty(); }
+};
+
 class Simulator {
  public:
   virtual ~Simulator() = default;
-  // The baseline scenario with `overrides` applied. Must be deterministic.
-  virtual Series run(const ParameterSet& overrides) = 0;
+  // The baseline scenario with `settings` applied. Must be deterministic.
+  virtual Series run(const SimSettings& settings) = 0;
   // Several settings at once: an engine adapter runs them as thermal lanes of one mechanical
   // run (or one replay); the default just loops.
-  virtual std::vector<Series> run_batch(const std::vector<ParameterSet>& sets) {
+  virtual std::vector<Series> run_batch(const std::vector<SimSettings>& sets) {
     std::vector<Series> out;
     out.reserve(sets.size());
     for (const auto& s : sets) out.push_back(run(s));
@@ -33,6 +41,7 @@ class Simulator {
   // Whether the simulator understands a path (a candidate it cannot apply is skipped, with a
   // note in the report, rather than silently fitted as a no-op).
   virtual bool supports(const std::string& path) const = 0;
+  virtual bool supports_term(const std::string& term) const = 0;
   virtual std::string describe() const = 0;
 };
 
