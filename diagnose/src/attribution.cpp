@@ -491,7 +491,11 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     }
   }
   if (best->delta_bic < options.delta_bic_min) {
-    if (out.before.significant()) {
+    // No candidate fits: the mismatch must then be significant under the final noise model
+    // too (the first location's detrended noise estimate is the sensitive one, and would turn
+    // a long noise excursion of persistent noise into an "unexplained" false alarm).
+    out.before = before_refined;
+    if (before_refined.significant()) {
       out.verdict = "unexplained";
       out.reason = "significant mismatch windows, but no candidate lowers BIC by more than " +
                    std::to_string(options.delta_bic_min) + " (best: " + best->name + ", ΔBIC " +

@@ -159,6 +159,8 @@ SensorLocate locate_residual(const std::string& sensor, const std::vector<double
   //    for the significance tests. If step 2 missed a shift, this refit is inflated by it:
   //    the tests become conservative, never liberal.
   std::vector<Segment> segs;
+  NoiseOptions noise_options = options.noise;
+  noise_options.detrend = options.detrend_noise;
   if (fixed_noise != nullptr) {
     out.noise = *fixed_noise;
     segs = segment_mean(residual, breaks, out.noise.long_run_variance(), options);
@@ -190,7 +192,7 @@ SensorLocate locate_residual(const std::string& sensor, const std::vector<double
       }
       pieces = std::move(kept);
     }
-    out.noise = fit_noise_pooled(pieces, options.noise);
+    out.noise = fit_noise_pooled(pieces, noise_options);
     double lrv = out.noise.long_run_variance();
     // Segment, refit the noise on the segments, and segment again while the refit says the
     // long-run variance is larger than the one used: the sequence only grows, so it stops, and
@@ -202,7 +204,7 @@ SensorLocate locate_residual(const std::string& sensor, const std::vector<double
         seg_pieces.emplace_back(residual.begin() + static_cast<std::ptrdiff_t>(sg.first),
                                 residual.begin() + static_cast<std::ptrdiff_t>(sg.last + 1));
       }
-      NoiseModel refit = fit_noise_pooled(seg_pieces, options.noise);
+      NoiseModel refit = fit_noise_pooled(seg_pieces, noise_options);
       const double refit_lrv = refit.long_run_variance();
       const bool grew = refit_lrv > lrv * 1.05;
       if (refit_lrv >= lrv) out.noise = std::move(refit);

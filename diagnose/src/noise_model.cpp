@@ -133,7 +133,25 @@ NoiseModel fit_noise_pooled(const std::vector<std::vector<double>>& pieces,
     grand_mean += m * static_cast<double>(p.size());
     // Sum of lagged products within each piece (never across a piece boundary), normalised
     // by the total count: the pooled biased estimator, still positive semi-definite.
-    const std::vector<double> g = autocovariance(p, m, max_order);
+    std::vector<double> g;
+    if (options.detrend && p.size() >= 3) {
+      const double len = static_cast<double>(p.size());
+      const double tc = 0.5 * (len - 1.0);
+      double sxy = 0.0, sxx = 0.0;
+      for (std::size_t t = 0; t < p.size(); ++t) {
+        const double dt = static_cast<double>(t) - tc;
+        sxy += dt * (p[t] - m);
+        sxx += dt * dt;
+      }
+      const double slope = sxy / sxx;
+      std::vector<double> d(p.size());
+      for (std::size_t t = 0; t < p.size(); ++t) {
+        d[t] = p[t] - m - slope * (static_cast<double>(t) - tc);
+      }
+      g = autocovariance(d, 0.0, max_order);
+    } else {
+      g = autocovariance(p, m, max_order);
+    }
     for (std::size_t k = 0; k < gamma.size(); ++k) {
       gamma[k] += g[k] * static_cast<double>(p.size()) / static_cast<double>(n);
     }
@@ -146,7 +164,8 @@ NoiseModel fit_noise_pooled(const std::vector<std::vector<double>>& pieces,
   // that halves the long-run variance. Undo it by a damped fixed-point iteration on the LRV.
   std::size_t m = 0;
   for (const auto& p : pieces) m += !p.empty();
-  const double frac = static_cast<double>(m) / static_cast<double>(n);
+  const double frac =
+      (options.detrend ? 2.0 : 1.0) * static_cast<double>(m) / static_cast<double>(n);
   double lrv = model.long_run_variance();
   for (int it = 0; it < 30 && model.innovation_variance > 0.0; ++it) {
     std::vector<double> corrected = gamma;

@@ -191,14 +191,9 @@ TEST(AttributionSurrogate, DriftingFrictionIsUnexplained) {
   expect_not_confidently_named(drift);
 }
 
-// KNOWN FAILURE, kept visible rather than deleted: a 3 s, 40 W heat pulse at the bit is
-// currently named drive_power_heat (ΔBIC 37, η 0.04) instead of "unexplained". Locate does
-// not find the pulse's windows (its noise estimate reads the slow decay after the pulse as
-// persistence), so the leftover check has nothing to compare with. Run with
-// --gtest_also_run_disabled_tests to see it. See docs/diagnose.md, "Known limitations".
-TEST(AttributionSurrogate, DISABLED_ShortHeatPulseIsUnexplained) {
+TEST(AttributionSurrogate, ShortHeatPulseIsUnexplained) {
   LumpedTruthExtras pulse;
-  pulse.pulse_w = 40.0;
+  pulse.pulse_w = 40.0;  // 3 s, 40 W at the bit at t = 40 s
   expect_not_confidently_named(pulse);
 }
 

@@ -48,7 +48,7 @@ TEST(Locate, FindsPlantedWindowsWithSignAndTimes) {
   // white), 40 noise realisations. A realisation
   // counts as located when it gives exactly two windows with the right signs whose ends are
   // within ±2 s (8 samples: the change point's position is uncertain by a few samples at
-  // this signal-to-noise) of the planted ones. Measured 37/40; require ≥ 34 (85 %).
+  // this signal-to-noise) of the planted ones. Measured 36/40; require ≥ 34 (85 %).
   // Extra windows come from long noise excursions when the long-run variance is
   // under-estimated (see the null test and docs/diagnose.md).
   int located = 0;
@@ -91,9 +91,10 @@ TEST(Locate, ReportsTheWindowInItsPhase) {
 }
 
 TEST(Locate, PureAr1NoiseGivesNoWindowsAtTheStatedRate) {
-  // alpha = 0.01 per sensor. Measured over 1000 series each (n 300 and 1000, white part
-  // 0.05 K): 1.0-1.9 % for φ ≤ 0.8, 2.2 % for φ 0.95 at n 1000 and 5.5 % at n 300 (n_eff ≈ 8,
-  // where the long-run variance is poorly determined): docs/diagnose.md states these.
+  // alpha = 0.01 per sensor. Measured over 1000 series each (n 300 / 1000, white part
+  // 0.05 K): φ 0: 1.3 % / 0.8 %, φ 0.5: 0.6 / 0.8 %, φ 0.8: 2.2 / 1.1 %, φ 0.95: 7.3 / 2.0 %
+  // (at n 300 and φ 0.95, n_eff ≈ 8 and the long-run variance is poorly determined):
+  // docs/diagnose.md states these.
   core::Rng rng(99);
   const double phis[] = {0.0, 0.7, 0.95};
   for (double phi : phis) {
@@ -111,17 +112,14 @@ TEST(Locate, PureAr1NoiseGivesNoWindowsAtTheStatedRate) {
 }
 
 TEST(Locate, WholeRecordingAgainstPredictionAndJson) {
-  const Recording rec = parse_recording(core::parse_csv(
-      [] {
-        std::string s = "time_s,bit_c,phase\n";
-        for (int i = 0; i < 60; ++i) {
-          const double v = (i >= 30 ? 2.0 : 0.0) + 0.01 * ((i * 7919) % 13 - 6);
-          s += std::to_string(i) + "," + std::to_string(v) + "," + (i < 30 ? "a" : "b") + "\n";
-        }
-        return s;
-      }(),
-      "rec.csv"));
-  std::map<std::string, std::vector<double>> pred{{"bit", std::vector<double>(60, 0.0)}};
+  core::Rng rng(8);
+  std::string text = "time_s,bit_c,phase\n";
+  for (int i = 0; i < 200; ++i) {
+    const double v = (i >= 100 ? 2.0 : 0.0) + 0.05 * rng.normal();
+    text += std::to_string(i) + "," + std::to_string(v) + "," + (i < 100 ? "a" : "b") + "\n";
+  }
+  const Recording rec = parse_recording(core::parse_csv(text, "rec.csv"));
+  std::map<std::string, std::vector<double>> pred{{"bit", std::vector<double>(200, 0.0)}};
   const LocateResult res = locate(rec, pred);
   ASSERT_TRUE(res.significant());
   const core::Json j = res.to_json(rec);

@@ -24,7 +24,10 @@ struct LocateOptions {
   // penalty_factor · ln N (N samples of the sensor): BIC's ln N per added mean, ×3 because the
   // change point's position is also chosen (the maximum of a CUSUM process over positions).
   double penalty_factor = 3.0;
-  int iterations = 6;  // noise model ↔ segmentation refinements
+  int iterations = 6;
+  // Estimate the noise from linearly detrended pieces and segments: a smooth (thermal)
+  // mismatch is then not mistaken for persistent noise. Off, a level-shift model.
+  bool detrend_noise = true;  // noise model ↔ segmentation refinements
   NoiseOptions noise;
   void validate() const;  // InputError naming the field
 };

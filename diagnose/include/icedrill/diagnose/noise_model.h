@@ -17,6 +17,10 @@ struct NoiseOptions {
   // Undo the bias that removing each piece's mean puts on the autocovariances (−LRV/L per
   // piece of length L); see fit_noise_pooled.
   bool correct_demeaning_bias = true;
+  // Remove a least-squares line from each piece instead of its mean (pieces of a smooth
+  // mismatch then read as noise, not as persistence); the bias correction counts 2 removed
+  // parameters per piece.
+  bool detrend = false;
 };
 
 struct NoiseModel {
