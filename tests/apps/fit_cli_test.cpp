@@ -138,6 +138,21 @@ TEST(FitCli, BadInputIsOneLineAndExitCode2) {
   fs::remove_all(dir);
 }
 
+TEST(FitCli, FactorsFileGivesThePapersCoding) {
+  auto r = run_cli("fit --data '" + kExchanged + "' --response bit --factors '" +
+                   source_path("examples/paper/factors.json") +
+                   "' --reduce backward --alpha-out 0.1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["factors"][0]["name"], "Kp");
+  EXPECT_EQ(j["factors"][0]["half_range"], 24.75);  // ±1 at 25.75 / 75.25 (α = 2 at 1 / 100)
+  EXPECT_EQ(j["factors"][0]["unit"], "W/(m*K)");
+  EXPECT_EQ(j["terms"].size(), 6u);
+  // VALIDATION.md: refitted bit intercept 15.48 and Kp −1.580 in actual units.
+  EXPECT_NEAR(j["coefficients"]["actual"]["Intercept"].get<double>(), 15.48, 0.005);
+  EXPECT_NEAR(j["coefficients"]["actual"]["Kp"].get<double>(), -1.580, 0.0005);
+}
+
 TEST(FitCli, HelpHasExamples) {
   auto r = run_cli("fit --help");
   EXPECT_EQ(r.exit_code, 0);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <set>
+#include <tuple>
 
 #include "icedrill/surrogate/dataset.h"
 #include "icedrill/surrogate/reduction.h"
@@ -114,6 +115,28 @@ INSTANTIATE_TEST_SUITE_P(
     Responses, Table4Exchanged,
     ::testing::Values(Reduced{"bit", {"Kp", "Cp", "Kg", "Kp^2", "Kg^2"}, 0.776},
                       Reduced{"sample", {"Kp", "Cp", "Kg", "Cg", "Kp:Cp", "Kp^2", "Cp^2"}, 0.969}));
+
+}  // namespace
+}  // namespace icedrill::surrogate
+
+namespace icedrill::surrogate {
+namespace {
+
+// VALIDATION.md: as published (no exchange) the same procedure gives other terms and much
+// lower R² (bit ≈ 0.59, sample ≈ 0.82; two printed digits, so ±0.005).
+TEST(Table4, AsPublishedBackwardGivesOtherTermsAndLowerR2) {
+  for (const auto& [resp, r2, paper] :
+       std::vector<std::tuple<std::string, double, std::vector<std::string>>>{
+           {"bit", 0.59, {"Intercept", "Kp", "Cp", "Kg", "Kp^2", "Kg^2"}},
+           {"sample", 0.82, {"Intercept", "Kp", "Cp", "Kg", "Cg", "Kp:Cp", "Kp^2", "Cp^2"}}}) {
+    auto ld = load("table4-as-published.csv", resp);
+    ReductionOptions o;
+    o.method = ReductionMethod::backward;
+    auto r = reduce_model(ld.data, parse_model("quadratic", ld.data.factor_names(), "test"), o);
+    EXPECT_NE(term_names(r.terms, ld.data.factor_names()), paper) << resp;
+    EXPECT_NEAR(ResponseSurfaceFit(ld.data, r.terms).statistics().r2, r2, 0.005) << resp;
+  }
+}
 
 }  // namespace
 }  // namespace icedrill::surrogate
