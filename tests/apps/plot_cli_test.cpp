@@ -63,13 +63,18 @@ TEST_F(PlotCli, PngAndSvgWithTheirData) {
     EXPECT_TRUE(data.starts_with(std::string(f) + ",mean,ci_low,ci_high\n")) << data.substr(0, 80);
     EXPECT_EQ(line_count(data), 102);
   }
+  for (const auto& name : listing()) EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+}
+
+TEST_F(PlotCli, EveryKindRenders) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (apt-get install gnuplot-nox)";
   for (const char* k : {"perturbation", "pred-vs-actual", "residuals"}) {
-    r = run_cli("plot " + std::string(k) + " --model '" + model_ + "' -o '" +
-                (dir_ / (std::string(k) + ".png")).string() + "'");
+    auto r = run_cli("plot " + std::string(k) + " --model '" + model_ + "' -o '" +
+                     (dir_ / (std::string(k) + ".png")).string() + "'");
     EXPECT_EQ(r.exit_code, 0) << k << ": " << r.err;
   }
-  r = run_cli("plot surface --model '" + model_ + "' --x Kp --y Kg -o '" +
-              (dir_ / "s.svg").string() + "'");
+  auto r = run_cli("plot surface --model '" + model_ + "' --x Kp --y Kg --points 21 -o '" +
+                   (dir_ / "s.svg").string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (const auto& name : listing()) EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
 }
