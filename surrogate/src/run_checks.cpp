@@ -115,6 +115,7 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
   }
 
   // Replicates.
+  const double y_resolution = resolution(d.y);
   const auto& groups = fit.replicate_groups();
   int n_rep = 0;
   for (const auto& g : groups) n_rep += static_cast<int>(g.size());
@@ -140,7 +141,13 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
       if (agree.size() > best.size()) best = agree;
     }
     const bool majority = best.size() >= 2 && best.size() * 2 > g.size();
-    if (majority && best.size() < g.size()) {
+    // Coarsely rounded noisy data can agree exactly by chance; exact agreement is evidence of
+    // a deterministic process only when the others differ by much more than the rounding.
+    bool far_beyond_rounding = true;
+    for (int i : g)
+      if (!same(d.y(i), d.y(best[0])) && std::abs(d.y(i) - d.y(best[0])) <= 10 * y_resolution)
+        far_beyond_rounding = false;
+    if (majority && best.size() < g.size() && far_beyond_rounding) {
       // All but a minority agree exactly: the others cannot be noise of a process whose
       // replicates reproduce to the last digit.
       for (int i : g) {

@@ -172,3 +172,20 @@ TEST(RunChecks, DriftingReplicateInNoisyData) {
 
 }  // namespace
 }  // namespace icedrill::surrogate
+
+namespace icedrill::surrogate {
+namespace {
+
+// Integer-rounded noisy replicates agree exactly by chance (four of six at 80): the ones
+// that differ by a unit or two are noise, not inconsistent replicates of a deterministic run.
+TEST(RunChecks, ChanceAgreementOfRoundedReplicatesIsNotFlagged) {
+  Case c = clean_ccd(8000, 2.0);
+  for (Eigen::Index i = 0; i < c.data.y.size(); ++i) c.data.y(i) = std::round(c.data.y(i));
+  const double centre[6] = {80, 80, 80, 80, 81, 79};
+  for (int i = 0; i < 6; ++i) c.data.y(24 + i) = centre[i] - 180;
+  const auto flags = check(c.data);
+  for (const auto& f : flags) EXPECT_NE(f.kind, "replicate_mismatch") << describe(flags);
+}
+
+}  // namespace
+}  // namespace icedrill::surrogate
