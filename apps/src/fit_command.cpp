@@ -301,7 +301,7 @@ void run_fit(const FitArgs& a) {
 void setup_fit_command(CLI::App& root) {
   auto a = std::make_shared<FitArgs>();
   CLI::App* c = root.add_subcommand(
-      "fit", "Fit a response surface (ANOVA, reduction, diagnostics); write model.json");
+      "fit", "fit a response surface (ANOVA, reduction, diagnostics); write model.json");
   c->add_option("--data", a->data, "CSV (or JSON rows) with factor and response columns")
       ->required();
   c->add_option("--response", a->response, "response column to fit")->required();

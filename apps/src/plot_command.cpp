@@ -211,7 +211,7 @@ void run_plot(const PlotArgs& a) {
 void setup_plot_command(CLI::App& root) {
   auto a = std::make_shared<PlotArgs>();
   CLI::App* c = root.add_subcommand(
-      "plot", "Figures (PNG/SVG through gnuplot, data as CSV beside them) from a model file");
+      "plot", "figures (PNG/SVG through gnuplot, data as CSV beside them) from a model file");
   c->add_option("kind", a->kind,
                 "effects | perturbation | contour | surface | pred-vs-actual | residuals")
       ->required();

@@ -127,7 +127,7 @@ void run_predict(const PredictArgs& a) {
 void setup_predict_command(CLI::App& root) {
   auto a = std::make_shared<PredictArgs>();
   CLI::App* c = root.add_subcommand("predict",
-                                    "Predict from a model file: mean, CI, PI, outside-region flag");
+                                    "predict from a model file: mean, CI, PI, outside-region flag");
   c->add_option("--model", a->model, "model file written by 'icedrill fit -o'")->required();
   c->add_option("--at", a->at, "point as \"NAME=VALUE,...\" in actual units (repeatable)");
   c->add_option("--data", a->data, "CSV with one column per model factor: predict every row");
