@@ -9,6 +9,7 @@
 #include "cli_util.h"
 #include "command_registry.h"
 #include "icedrill/core/error.h"
+#include "icedrill/core/parse.h"
 #include "icedrill/core/plot.h"
 #include "icedrill/surrogate/model.h"
 
@@ -121,7 +122,7 @@ core::Figure grid(const sg::Model& m, const std::vector<double>& ref, const Plot
   return f;
 }
 
-core::Figure from_runs(const sg::Model& m, bool residuals) {
+core::Figure from_runs(const sg::Model& m, const std::string& a_model, bool residuals) {
   if (m.runs.empty()) {
     throw core::InputError("the model file has no per-run data", "--model",
                            "refit with this version of 'icedrill fit -o'");
@@ -142,20 +143,19 @@ core::Figure from_runs(const sg::Model& m, bool residuals) {
   }
   for (std::size_t i = 0; i < m.runs.size(); ++i) {
     const auto& r = m.runs[i];
+    const std::string where = a_model + ": runs[" + std::to_string(i) + "]";
     // Run labels may be text; the figure uses the row number when they are not numbers.
     double run = static_cast<double>(i + 1);
-    if (r["run"].is_string()) {
-      try {
-        run = std::stod(r["run"].get<std::string>());
-      } catch (const std::exception&) {
-      }
+    if (r.is_object() && r.contains("run") && r["run"].is_string()) {
+      if (auto v = core::try_parse_double(r["run"].get<std::string>())) run = *v;
     }
     if (residuals) {
-      const double t =
-          r["student_external"].is_number() ? r["student_external"].get<double>() : std::nan("");
-      f.rows.push_back({run, t, 0.0});
+      const bool has_t =
+          r.is_object() && r.contains("student_external") && r["student_external"].is_number();
+      f.rows.push_back({run, has_t ? r["student_external"].get<double>() : std::nan(""), 0.0});
     } else {
-      f.rows.push_back({run, r["actual"].get<double>(), r["fitted"].get<double>()});
+      f.rows.push_back({run, core::require_number(r, "actual", where),
+                        core::require_number(r, "fitted", where)});
     }
   }
   return f;
@@ -190,9 +190,9 @@ void run_plot(const PlotArgs& a) {
   } else if (a.kind == "surface") {
     figs.push_back({grid(m, ref, a, core::Figure::Kind::surface), out});
   } else if (a.kind == "pred-vs-actual") {
-    figs.push_back({from_runs(m, false), out});
+    figs.push_back({from_runs(m, a.model, false), out});
   } else if (a.kind == "residuals") {
-    figs.push_back({from_runs(m, true), out});
+    figs.push_back({from_runs(m, a.model, true), out});
   } else {
     throw core::InputError("unknown plot kind '" + a.kind + "'", "command line",
                            "use effects, perturbation, contour, surface, pred-vs-actual or "

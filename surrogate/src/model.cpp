@@ -326,6 +326,9 @@ Model Model::from_json(const core::Json& doc, const std::string& source) {
                              "see docs/model.md");
     }
     for (std::size_t j = 0; j < m.factors.size(); ++j) {
+      if (!lo[j].is_number() || !hi[j].is_number()) {
+        throw core::InputError("coded_min/coded_max hold a non-number", w, "fix the model file");
+      }
       m.region.coded_min.push_back(lo[j].get<double>());
       m.region.coded_max.push_back(hi[j].get<double>());
     }
