@@ -153,6 +153,23 @@ TEST(FitCli, FactorsFileGivesThePapersCoding) {
   EXPECT_NEAR(j["coefficients"]["actual"]["Kp"].get<double>(), -1.580, 0.0005);
 }
 
+TEST(FitCli, JsonRowsGiveTheSameFitAsCsv) {
+  const auto dir = temp_dir("fit-cli-json");
+  const std::string rows =
+      "[{\"A\": -1, \"B\": -1, \"y\": 1.0}, {\"A\": 1, \"B\": -1, \"y\": 2.1},"
+      " {\"A\": -1, \"B\": 1, \"y\": 3.2}, {\"A\": 1, \"B\": 1, \"y\": 5.0},"
+      " {\"A\": 0, \"B\": 0, \"y\": 2.5}, {\"A\": 0, \"B\": 0, \"y\": 2.7}]";
+  const auto json = write(dir, "d.json", rows);
+  const auto csv =
+      write(dir, "d.csv", "A,B,y\n-1,-1,1.0\n1,-1,2.1\n-1,1,3.2\n1,1,5.0\n0,0,2.5\n0,0,2.7\n");
+  auto a = run_cli("fit --data '" + json + "' --response y --model linear --json");
+  auto b = run_cli("fit --data '" + csv + "' --response y --model linear --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(Json::parse(a.out)["fit"], Json::parse(b.out)["fit"]);
+  fs::remove_all(dir);
+}
+
 TEST(FitCli, HelpHasExamples) {
   auto r = run_cli("fit --help");
   EXPECT_EQ(r.exit_code, 0);
