@@ -12,15 +12,12 @@
 #include "icedrill/core/atomic_file.h"
 #include "icedrill/core/error.h"
 #include "icedrill/core/parse.h"
+#include "icedrill/doe/factors.h"
 #include "icedrill/surrogate/dataset.h"
 #include "icedrill/surrogate/fit_summary.h"
 #include "icedrill/surrogate/model.h"
 #include "icedrill/surrogate/reduction.h"
 #include "icedrill/surrogate/run_checks.h"
-#if __has_include("icedrill/doe/factors.h")
-#include "icedrill/doe/factors.h"
-#define ICEDRILL_HAVE_DOE_FACTORS 1
-#endif
 
 namespace icedrill::apps {
 namespace {
@@ -52,16 +49,12 @@ std::string fnv1a64(const std::string& bytes) {
   return b;
 }
 
+// The surrogate library has its own plain coding struct (it knows nothing of doe).
 std::vector<sg::FactorCoding> read_coding(const std::string& path) {
-#ifdef ICEDRILL_HAVE_DOE_FACTORS
   std::vector<sg::FactorCoding> out;
   for (const auto& f : doe::read_factors(path))
     out.push_back({f.name, f.unit, f.center(), f.half_range()});
   return out;
-#else
-  throw core::InputError("--factors needs the doe module, which this build lacks", path,
-                         "use --factors-columns instead");
-#endif
 }
 
 std::string g(double v, int digits = 6) {
