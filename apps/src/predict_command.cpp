@@ -157,7 +157,7 @@ void run_predict(const PredictArgs& a) {
 void setup_predict_command(CLI::App& root) {
   auto a = std::make_shared<PredictArgs>();
   CLI::App* c = root.add_subcommand("predict",
-                                    "Predict from a model file: mean, CI, PI, outside-region flag");
+                                    "predict from a model file: mean, CI, PI, outside-region flag");
   c->add_option("--model", a->models,
                 "model file written by 'icedrill fit -o' (repeat for several, e.g. bit and sample)")
       ->required();
