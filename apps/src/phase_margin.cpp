@@ -162,9 +162,18 @@ core::Json MarginReport::margin_json() const {
     j["margin"] = margin.to_json();
   } else {
     j["margin"] = nullptr;
-    j["margin_note"] = "no upper prediction bound with --sides lower";
+    j["margin_note"] =
+        "no finite upper prediction bound (--sides lower, or a model without residual error)";
   }
-  j["exceedance_probability"] = margin.exceedance;
+  if (has_error_model) {
+    j["exceedance_probability"] = margin.exceedance;
+  } else {
+    j["exceedance_probability"] = nullptr;
+    if (j["margin"].is_object()) {
+      j["margin"]["exceedance_probability"] = nullptr;
+      j["margin"]["survival_probability"] = nullptr;
+    }
+  }
   j["exceedance_note"] =
       "P(T > threshold) under the surrogate's predictive distribution (Student t, residual df); "
       "conditional on that error model";
@@ -200,12 +209,16 @@ std::string MarginReport::text() const {
       << " − upper bound " << fmt(margin.upper_bound) << (margin.safe() ? "" : "  (NEGATIVE)")
       << "\n";
   } else {
-    s << "  margin: not available with --sides lower\n";
+    s << "  margin: not available (no finite upper prediction bound)\n";
   }
-  s << "  P(T > " << fmt(margin.threshold) << " °C) = " << fmt(margin.exceedance)
-    << " (conditional on the surrogate's error model); sublimation at the mean "
-    << fmt(flux_at_mean) << " kg/(m²·s), ice loss " << fmt(100 * loss_at_mean) << " % in "
-    << fmt(exposure_s) << " s\n";
+  if (has_error_model) {
+    s << "  P(T > " << fmt(margin.threshold) << " °C) = " << fmt(margin.exceedance)
+      << " (conditional on the surrogate's error model);";
+  } else {
+    s << "  P(T > threshold): undefined, the model has no residual error (df 0);";
+  }
+  s << " sublimation at the mean " << fmt(flux_at_mean) << " kg/(m²·s), ice loss "
+    << fmt(100 * loss_at_mean) << " % in " << fmt(exposure_s) << " s\n";
   return s.str();
 }
 
@@ -215,12 +228,19 @@ MarginReport margin_from_prediction(const std::string& response, const surrogate
   r.response = response;
   r.prediction = p;
   r.exposure_s = threshold.exposure_s;
-  const auto pd = uq::PredictiveDistribution::from_regression(p.mean, p.se_fit, p.sigma, p.df);
   r.margin.threshold = threshold.celsius;
   r.margin.level = p.level;
   r.margin.side = p.sides == surrogate::IntervalSides::two_sided ? uq::BoundSide::kTwoSided
                                                                  : uq::BoundSide::kOneSided;
-  r.margin.exceedance = uq::exceedance_probability(pd, threshold.celsius);
+  // A model without residual error (saturated, df 0) has no predictive distribution: no
+  // exceedance probability and no finite bound, but its mean is still reported.
+  const double scale = std::sqrt(p.se_fit * p.se_fit + p.sigma * p.sigma);
+  r.has_error_model = p.df > 0 && scale > 0 && std::isfinite(p.mean);
+  r.margin.exceedance = std::numeric_limits<double>::quiet_NaN();
+  if (r.has_error_model) {
+    const auto pd = uq::PredictiveDistribution::from_regression(p.mean, p.se_fit, p.sigma, p.df);
+    r.margin.exceedance = uq::exceedance_probability(pd, threshold.celsius);
+  }
   r.has_margin = std::isfinite(p.pi_high);
   // The surrogate's own bound (the same formula as uq::upper_prediction_bound), so that
   // margin = threshold − PI upper end holds to the last digit in the printed output.

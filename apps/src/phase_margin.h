@@ -60,6 +60,7 @@ struct MarginReport {
   std::string response;
   surrogate::Prediction prediction;
   bool has_margin = true;
+  bool has_error_model = true;  // false for a model with zero residual error (df 0)
   surrogate::uq::PhaseMargin margin;
   double flux_at_mean = 0, loss_at_mean = 0;    // kg/(m²·s), fraction over the exposure
   double flux_at_bound = 0, loss_at_bound = 0;  // the same at the upper bound
