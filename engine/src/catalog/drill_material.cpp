@@ -238,13 +238,14 @@ const std::vector<DrillMaterial>& builtin_materials() {
                       {150, 362.1, kNist + " (304 stainless, 4-300 K, 5 % fit error)"},
                       {293.15, 470.5, kNist + " (304 stainless, 4-300 K, 5 % fit error)"}},
                      "PHYSICS.md quotes the same NIST values at 77/150/300 K."));
-    t.push_back(
-        make("17-4ph", "17-4PH stainless steel (UNS S17400)", 7780,
-             "manufacturers' data (AK Steel 17-4 PH product data bulletin), condition A",
-             {{422.15, 17.9, "AK Steel 17-4 PH product data bulletin (value quoted at 149 °C)"}},
-             {{293.15, 460, "typical handbook value (ASM Handbook Vol. 1 / MatWeb, 17-4PH)"}},
-             "conductivity is quoted at 149 °C and held constant at lower temperatures (flagged); "
-             "no cryogenic data in the sources used."));
+    t.push_back(make(
+        "17-4ph", "17-4PH stainless steel (UNS S17400)", 7780,
+        "typical of manufacturers' data (AK Steel 17-4 PH product data bulletin: 7750-7810 kg/m³ "
+        "by condition)",
+        {{422.15, 17.9, "AK Steel 17-4 PH product data bulletin (value quoted at 149 °C)"}},
+        {{293.15, 460, "typical handbook value (ASM Handbook Vol. 1 / MatWeb, 17-4PH)"}},
+        "conductivity is quoted at 149 °C and held constant at lower temperatures (flagged); "
+        "no cryogenic data in the sources used."));
     t.push_back(make(
         "aisi-1045", "AISI 1045 carbon steel", 7870, "MatWeb, AISI 1045 (typical)",
         {{293.15, 49.8, "MatWeb, AISI 1045 (typical)"}},
