@@ -182,7 +182,6 @@ void run_select(const SelectOptions& o) {
     bool k_held, c_held;
   };
   std::vector<MaterialInputs> inputs;
-  std::vector<std::vector<double>> points(models.size());  // per model, filled per material
   std::vector<uq::Alternative> alts;
   for (const auto& m : mats) {
     const auto k = m.conductivity.at(tk);
