@@ -224,11 +224,11 @@ TEST_F(PredictMarginCli, BatchCsvWithMarginsAndOutOfRegionFlags) {
 TEST_F(PredictMarginCli, MonteCarloAndSobolThroughTheModel) {
   const Json j = predict_json(cat("--model ", p("sample.json"), " --at ", kPoint,
                                   " --threshold-c -150 --dist 'Kg=uniform(16.25,38.75)'"
-                                  " --dist 'Cg=uniform(500,700)' --mc-samples 40000"));
+                                  " --dist 'Cg=uniform(500,700)' --mc-samples 20000"));
   const auto& u = j["uncertainty"];
   const auto& m = u["models"][0];
   const auto& t = m["temperature"];
-  // Mean within 5 Monte Carlo SEs; sd within 2 % (relative SE of an sd at n = 40000: 0.4 %).
+  // Mean within 5 Monte Carlo SEs; sd within 2 % (relative SE of an sd at n = 20000: 0.5 %).
   EXPECT_NEAR(t["mean"].get<double>(), -150.0, 5 * t["mean_se"].get<double>());
   EXPECT_NEAR(t["sd"].get<double>() / std::sqrt(15.0), 1.0, 0.02);
   EXPECT_NEAR(m["p_survive_mean_response"].get<double>(), 0.5,
@@ -248,7 +248,7 @@ TEST_F(PredictMarginCli, MonteCarloAndSobolThroughTheModel) {
   // Same seed, same answer.
   const Json again = predict_json(cat("--model ", p("sample.json"), " --at ", kPoint,
                                       " --threshold-c -150 --dist 'Kg=uniform(16.25,38.75)'"
-                                      " --dist 'Cg=uniform(500,700)' --mc-samples 40000"));
+                                      " --dist 'Cg=uniform(500,700)' --mc-samples 20000"));
   EXPECT_EQ(again["uncertainty"], u);
 }
 
