@@ -62,6 +62,12 @@ struct Objective {
       st.max_abs_c[sensor.name] = mx;
       st.max_abs_all_c = std::max(st.max_abs_all_c, mx);
       st.rmse_all_c += sq;
+      if (innov.size() >= 30) {
+        const NoiseModel left = fit_noise(innov);
+        if (left.variance > 0.0) {
+          st.dispersion = std::max(st.dispersion, left.long_run_variance() / left.variance);
+        }
+      }
       const LjungBox lb = ljung_box(innov, 20, 0);
       if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
     }
@@ -234,7 +240,7 @@ class CandidateFitter {
   const AttributionOptions& opt_;
   std::map<std::vector<double>, double> cache_;
 
-  friend void intervals(CandidateFitter&, const Candidate&, const std::vector<double>&,
+  friend void intervals(CandidateFitter&, const Candidate&, const std::vector<double>&, double,
                         CandidateFit&);
 };
 
@@ -263,13 +269,13 @@ double dvalue_du(const CandidateParameter& p, double u) {
 }
 
 void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<double>& u,
-               CandidateFit& out) {
+               double dispersion, CandidateFit& out) {
   const std::size_t d = cand.parameters.size();
   out.correlation.assign(d, std::vector<double>(d, 0.0));
   for (std::size_t i = 0; i < d; ++i) out.correlation[i][i] = 1.0;
   if (d == 1) {
     const double f0 = fit.value(u);
-    const double target = f0 + kChi2_95_1;
+    const double target = f0 + kChi2_95_1 * dispersion;
     bool hit_lo = false, hit_hi = false;
     const double ulo = profile_end(fit, u[0], 0.0, target, hit_lo);
     const double uhi = profile_end(fit, u[0], 1.0, target, hit_hi);
@@ -303,9 +309,9 @@ void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<do
     const double det = fxx * fyy - fxy * fxy;
     double cov[2][2] = {{std::nan(""), std::nan("")}, {std::nan(""), std::nan("")}};
     if (det > 0 && fxx > 0) {
-      cov[0][0] = 2 * fyy / det;
-      cov[1][1] = 2 * fxx / det;
-      cov[0][1] = cov[1][0] = -2 * fxy / det;
+      cov[0][0] = 2 * dispersion * fyy / det;
+      cov[1][1] = 2 * dispersion * fxx / det;
+      cov[0][1] = cov[1][0] = -2 * dispersion * fxy / det;
       const double r = cov[0][1] / std::sqrt(cov[0][0] * cov[1][1]);
       out.correlation[0][1] = out.correlation[1][0] = r;
     }
@@ -348,9 +354,9 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   if (!out.supported) return out;
   CandidateFitter fitter(rec, sim, cand, obj, opt);
   const std::vector<double> u = fitter.optimise();
-  intervals(fitter, cand, u, out);
   out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
   out.stats = obj.evaluate(out.fitted);
+  intervals(fitter, cand, u, out.stats.dispersion, out);
   out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));
   out.evaluations = fitter.evaluations + 1;
   return out;
@@ -362,7 +368,17 @@ std::map<std::string, NoiseModel> noise_from_residual(const Recording& rec, cons
   for (const auto& s : rec.sensors) {
     std::vector<double> e(rec.size());
     for (std::size_t i = 0; i < e.size(); ++i) e[i] = s.values_c[i] - p.at(s.name)[i];
-    out[s.name] = fit_noise(e, opt);
+    NoiseModel m = fit_noise(e, opt);
+    // Yule–Walker persistence is biased low in a recording of a few hundred samples (Kendall:
+    // E φ̂ ≈ φ − (1 + 3φ)/n), which would make the whitened likelihood, and so every interval,
+    // overconfident. Scale the coefficients so that their sum carries the same correction as
+    // the long-run variance does (noise_model.cpp).
+    const double sum = std::accumulate(m.phi.begin(), m.phi.end(), 0.0);
+    if (sum > 0.0 && m.n > 0) {
+      const double target = std::min(sum + (1.0 + 3.0 * sum) / static_cast<double>(m.n), 0.99);
+      for (double& f : m.phi) f *= target / sum;
+    }
+    out[s.name] = m;
   }
   return out;
 }
@@ -572,6 +588,15 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
                        std::to_string(leftover) + " K against a located peak of " +
                        std::to_string(peak_before) + " K)");
   }
+  for (const auto& sl : out.after.sensors) {
+    const double sd = std::sqrt(sl.noise.variance);
+    const double rmse = best->stats.rmse_c.at(sl.sensor);
+    if (rmse > options.rmse_noise_ratio_max * sd) {
+      problems.push_back("refit RMSE " + std::to_string(rmse) + " K on " + sl.sensor +
+                         " is more than " + std::to_string(options.rmse_noise_ratio_max) +
+                         " x its noise sd " + std::to_string(sd) + " K");
+    }
+  }
   if (best->stats.whiteness.p_value < options.whiteness_alpha) {
     problems.push_back("refit residuals are not white (Ljung-Box p " +
                        std::to_string(best->stats.whiteness.p_value) + ")");
@@ -631,6 +656,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
                       {"max_abs_error_c", s.max_abs_c},
                       {"rmse_all_c", s.rmse_all_c},
                       {"max_abs_error_all_c", s.max_abs_all_c},
+                      {"dispersion", s.dispersion},
                       {"ljung_box",
                        {{"q", s.whiteness.q},
                         {"lags", s.whiteness.lags},

@@ -37,6 +37,10 @@ struct AttributionOptions {
   // fraction of the largest located mismatch before it: a fix that explains 90 % of a large
   // mismatch and leaves a residue at the edge of significance is still the fix.
   double leftover_fraction_max = 0.25;
+  // The refit must bring each sensor's RMSE down to within this factor of the sensor's
+  // short-scale noise sd (located noise model of the refit residual): a candidate that only
+  // takes the edge off a mismatch it cannot shape is not the explanation.
+  double rmse_noise_ratio_max = 1.5;
   bool refine_noise = true;  // refit the noise model on the best fit's residuals, refit all
   LocateOptions locate;
   NoiseOptions noise;
@@ -62,6 +66,10 @@ struct FitStats {
   std::map<std::string, double> max_abs_c;
   double rmse_all_c = 0.0, max_abs_all_c = 0.0;
   LjungBox whiteness;  // pooled over sensors (the worst p-value)
+  // Long-run / marginal variance of the prewhitened innovations (largest over sensors, at
+  // least 1): what the fixed noise model did not whiten. Intervals are widened by it
+  // (quasi-likelihood), so that a residual model discrepancy does not make them overconfident.
+  double dispersion = 1.0;
 };
 
 struct CandidateFit {
