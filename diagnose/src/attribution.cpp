@@ -26,31 +26,53 @@ constexpr double kZ975 = 1.959963984540054;
 struct Objective {
   const Recording* rec = nullptr;
   std::map<std::string, NoiseModel> noise;
+  // When set (after the noise refinement): whiten with the AR(1)+white state-space model by
+  // Kalman filtering instead of the AR(p) filter.
+  std::map<std::string, Ar1PlusWhite> state_space;
   std::size_t rows = 0;
 
   FitStats evaluate(const Prediction& pred) const {
     FitStats st;
     for (const auto& sensor : rec->sensors) {
       const auto& p = pred.at(sensor.name);
-      const auto& phi = noise.at(sensor.name).phi;
       std::vector<double> e(rows);
       for (std::size_t i = 0; i < rows; ++i) e[i] = sensor.values_c[i] - p[i];
-      const std::vector<double> w = prewhiten(e, phi);
-      const double sphi = std::accumulate(phi.begin(), phi.end(), 0.0);
-      const double wmean = std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
-      const double offset = wmean / (1.0 - sphi);
-      double ss = 0.0;
-      std::vector<double> innov(w.size());
-      for (std::size_t i = 0; i < w.size(); ++i) {
-        innov[i] = w[i] - wmean;
-        ss += innov[i] * innov[i];
+      std::vector<double> innov;
+      double offset = 0.0, log_det = 0.0;
+      auto ss_it = state_space.find(sensor.name);
+      if (ss_it != state_space.end()) {
+        // GLS offset: the filter is linear, so the innovations of e − c are those of e minus
+        // c times those of a constant 1.
+        const std::vector<double> ze = standardized_innovations(e, ss_it->second, log_det);
+        double ld1 = 0.0;
+        const std::vector<double> z1 =
+            standardized_innovations(std::vector<double>(rows, 1.0), ss_it->second, ld1);
+        double num = 0.0, den = 0.0;
+        for (std::size_t i = 0; i < rows; ++i) {
+          num += ze[i] * z1[i];
+          den += z1[i] * z1[i];
+        }
+        offset = den > 0.0 ? num / den : 0.0;
+        innov.resize(rows);
+        for (std::size_t i = 0; i < rows; ++i) innov[i] = ze[i] - offset * z1[i];
+      } else {
+        const auto& phi = noise.at(sensor.name).phi;
+        const std::vector<double> w = prewhiten(e, phi);
+        const double sphi = std::accumulate(phi.begin(), phi.end(), 0.0);
+        const double wmean =
+            std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
+        offset = wmean / (1.0 - sphi);
+        innov.resize(w.size());
+        for (std::size_t i = 0; i < w.size(); ++i) innov[i] = w[i] - wmean;
       }
-      const double n = static_cast<double>(w.size());
+      double ss = 0.0;
+      for (double v : innov) ss += v * v;
+      const double n = static_cast<double>(innov.size());
       // A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
       // thermocouple's resolution).
       const double s2 = std::max(ss / n, 1e-12);
-      st.minus2loglik += n * (std::log(2.0 * M_PI * s2) + 1.0);
-      st.innovations += w.size();
+      st.minus2loglik += log_det + n * (std::log(2.0 * M_PI * s2) + 1.0);
+      st.innovations += innov.size();
       st.parameters += 2;  // offset and σ
       st.offset_c[sensor.name] = offset;
       double sq = 0.0, mx = 0.0;
@@ -470,9 +492,17 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     const Prediction& best =
         fits.front().delta_bic > 0 ? fits.front().fitted : out.baseline_prediction;
     obj.noise = noise_from_residual(recording, best, options.noise);
+    if (options.state_space_noise) {
+      for (const auto& sn : recording.sensors) {
+        std::vector<double> e(n);
+        for (std::size_t i = 0; i < n; ++i) e[i] = sn.values_c[i] - best.at(sn.name)[i];
+        obj.state_space[sn.name] = fit_ar1_plus_white(e);
+      }
+    }
     score_all(fits);
   }
   out.noise = obj.noise;
+  out.state_space = obj.state_space;
   out.ranked = std::move(fits);
   out.evaluations += 1;
 
@@ -597,9 +627,12 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
                          " x its noise sd " + std::to_string(sd) + " K");
     }
   }
-  if (best->stats.whiteness.p_value < options.whiteness_alpha) {
-    problems.push_back("refit residuals are not white (Ljung-Box p " +
-                       std::to_string(best->stats.whiteness.p_value) + ")");
+  // The whiteness p-value is the worst sensor's: Bonferroni over the sensors.
+  const double lb_p = std::min(
+      1.0, best->stats.whiteness.p_value * static_cast<double>(recording.sensors.size()));
+  if (lb_p < options.whiteness_alpha) {
+    problems.push_back("refit residuals are not white (Ljung-Box p " + std::to_string(lb_p) +
+                       ", Bonferroni over sensors)");
   }
   if (!problems.empty()) {
     out.verdict = "unexplained";
@@ -669,6 +702,11 @@ core::Json Attribution::to_json(const Recording& recording) const {
     noise_j[name] = {{"ar_coefficients", m.phi},
                      {"innovation_sd_c", std::sqrt(m.innovation_variance)},
                      {"rho1", m.rho1}};
+    if (auto it = state_space.find(name); it != state_space.end()) {
+      noise_j[name]["ar1_plus_white"] = {{"phi", it->second.phi},
+                                         {"ar_sd_c", std::sqrt(it->second.ar_variance)},
+                                         {"white_sd_c", std::sqrt(it->second.white_variance)}};
+    }
   }
   j["noise_model"] = noise_j;
   j["candidates"] = core::Json::array();

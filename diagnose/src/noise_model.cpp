@@ -215,3 +215,99 @@ LjungBox ljung_box(const std::vector<double>& x, int lags, int fitted_params) {
 }
 
 }  // namespace icedrill::diagnose
+
+#include <gsl/gsl_multimin.h>
+
+namespace icedrill::diagnose {
+
+std::vector<double> standardized_innovations(const std::vector<double>& x,
+                                             const Ar1PlusWhite& m, double& log_det) {
+  // State a_t with prior N(0, ar_variance) (stationary); observation y = a + w.
+  std::vector<double> z(x.size());
+  log_det = 0.0;
+  const double q = m.ar_variance * (1.0 - m.phi * m.phi);  // innovation variance of a_t
+  double a = 0.0, p = m.ar_variance;
+  for (std::size_t t = 0; t < x.size(); ++t) {
+    if (t > 0) {
+      a = m.phi * a;
+      p = m.phi * m.phi * p + q;
+    }
+    const double f = std::max(p + m.white_variance, 1e-300);
+    const double v = x[t] - a;
+    z[t] = v / std::sqrt(f);
+    log_det += std::log(f);
+    const double k = p / f;
+    a += k * v;
+    p *= (1.0 - k);
+  }
+  return z;
+}
+
+namespace {
+
+struct Ar1wData {
+  const std::vector<double>* x;
+};
+
+Ar1PlusWhite from_params(const gsl_vector* v) {
+  Ar1PlusWhite m;
+  m.phi = std::tanh(gsl_vector_get(v, 0));
+  m.ar_variance = std::exp(gsl_vector_get(v, 1));
+  m.white_variance = std::exp(gsl_vector_get(v, 2));
+  return m;
+}
+
+double ar1w_m2ll(const gsl_vector* v, void* params) {
+  const auto* d = static_cast<const Ar1wData*>(params);
+  const Ar1PlusWhite m = from_params(v);
+  double log_det = 0.0;
+  const auto z = standardized_innovations(*d->x, m, log_det);
+  double ss = 0.0;
+  for (double zi : z) ss += zi * zi;
+  return log_det + ss;
+}
+
+}  // namespace
+
+Ar1PlusWhite fit_ar1_plus_white(const std::vector<double>& x_in) {
+  if (x_in.size() < 10) throw core::InternalError("AR(1)+white fit needs at least 10 samples");
+  const double mean = std::accumulate(x_in.begin(), x_in.end(), 0.0) /
+                      static_cast<double>(x_in.size());
+  std::vector<double> x(x_in.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = x_in[i] - mean;
+  const std::vector<double> g = autocovariance(x, 0.0, 2);
+  if (!(g[0] > 0.0)) {
+    Ar1PlusWhite m;
+    m.mean = mean;
+    return m;
+  }
+  // Moment start: φ = γ2/γ1, AR variance γ1/φ, white the rest (clamped to sane values).
+  double phi0 = g[1] > 0.0 ? std::clamp(g[2] / g[1], 0.05, 0.98) : 0.1;
+  double var_ar = std::clamp(g[1] / phi0, 0.05 * g[0], 0.95 * g[0]);
+  double var_w = std::max(g[0] - var_ar, 0.05 * g[0]);
+  Ar1wData data{&x};
+  gsl_multimin_function f;
+  f.n = 3;
+  f.f = ar1w_m2ll;
+  f.params = &data;
+  gsl_vector* start = gsl_vector_alloc(3);
+  gsl_vector* step = gsl_vector_alloc(3);
+  gsl_vector_set(start, 0, std::atanh(phi0));
+  gsl_vector_set(start, 1, std::log(var_ar));
+  gsl_vector_set(start, 2, std::log(var_w));
+  gsl_vector_set_all(step, 0.5);
+  gsl_multimin_fminimizer* s = gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, 3);
+  gsl_multimin_fminimizer_set(s, &f, start, step);
+  for (int it = 0; it < 500; ++it) {
+    if (gsl_multimin_fminimizer_iterate(s) != GSL_SUCCESS) break;
+    if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(s), 1e-6) == GSL_SUCCESS) break;
+  }
+  Ar1PlusWhite m = from_params(s->x);
+  m.mean = mean;
+  gsl_multimin_fminimizer_free(s);
+  gsl_vector_free(start);
+  gsl_vector_free(step);
+  return m;
+}
+
+}  // namespace icedrill::diagnose

@@ -41,6 +41,9 @@ struct AttributionOptions {
   // short-scale noise sd (located noise model of the refit residual): a candidate that only
   // takes the edge off a mismatch it cannot shape is not the explanation.
   double rmse_noise_ratio_max = 1.5;
+  // After refinement, whiten with the AR(1)+white thermocouple model (Kalman filter, exact
+  // ML) rather than the AR(p) fit: see noise_model.h.
+  bool state_space_noise = true;
   bool refine_noise = true;  // refit the noise model on the best fit's residuals, refit all
   LocateOptions locate;
   NoiseOptions noise;
@@ -106,6 +109,7 @@ struct Attribution {
   LocateResult before, after;        // after: against the winner (or the closest)
   HeldOut holdout;
   std::map<std::string, NoiseModel> noise;  // per sensor, as used for the final scores
+  std::map<std::string, Ar1PlusWhite> state_space;  // when state_space_noise was used
   std::string simulator;
   int evaluations = 0;
 

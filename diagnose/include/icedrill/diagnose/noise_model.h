@@ -70,3 +70,29 @@ struct LjungBox {
 LjungBox ljung_box(const std::vector<double>& x, int lags, int fitted_params = 0);
 
 }  // namespace icedrill::diagnose
+
+namespace icedrill::diagnose {
+
+// The thermocouple noise model proper: a first-order (AR(1)) process plus white noise,
+// y_t = a_t + w_t, a_t = φ a_{t−1} + η_t, fitted by exact Gaussian maximum likelihood
+// through a scalar Kalman filter. Short AR(p) fits of this ARMA(1,1) process under-state its
+// persistence, which makes likelihood intervals overconfident; this model does not.
+struct Ar1PlusWhite {
+  double phi = 0.0;
+  double ar_variance = 0.0;     // marginal variance of a_t
+  double white_variance = 0.0;  // variance of w_t
+  double mean = 0.0;
+  double long_run_variance() const {
+    return white_variance + ar_variance * (1.0 + phi) / (1.0 - phi);
+  }
+};
+
+// Maximum likelihood (demeaned series); GSL Nelder–Mead over (atanh φ, ln σ_a², ln σ_w²).
+Ar1PlusWhite fit_ar1_plus_white(const std::vector<double>& x);
+
+// Kalman innovations of x under the model, each divided by its standard deviation (unit
+// variance when the model is right), and Σ ln F_t (their variances) for the likelihood.
+std::vector<double> standardized_innovations(const std::vector<double>& x,
+                                             const Ar1PlusWhite& model, double& log_det);
+
+}  // namespace icedrill::diagnose
