@@ -26,31 +26,53 @@ constexpr double kZ975 = 1.959963984540054;
 struct Objective {
   const Recording* rec = nullptr;
   std::map<std::string, NoiseModel> noise;
+  // When set (after the noise refinement): whiten with the AR(1)+white state-space model by
+  // Kalman filtering instead of the AR(p) filter.
+  std::map<std::string, Ar1PlusWhite> state_space;
   std::size_t rows = 0;
 
   FitStats evaluate(const Prediction& pred) const {
     FitStats st;
     for (const auto& sensor : rec->sensors) {
       const auto& p = pred.at(sensor.name);
-      const auto& phi = noise.at(sensor.name).phi;
       std::vector<double> e(rows);
       for (std::size_t i = 0; i < rows; ++i) e[i] = sensor.values_c[i] - p[i];
-      const std::vector<double> w = prewhiten(e, phi);
-      const double sphi = std::accumulate(phi.begin(), phi.end(), 0.0);
-      const double wmean = std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
-      const double offset = wmean / (1.0 - sphi);
-      double ss = 0.0;
-      std::vector<double> innov(w.size());
-      for (std::size_t i = 0; i < w.size(); ++i) {
-        innov[i] = w[i] - wmean;
-        ss += innov[i] * innov[i];
+      std::vector<double> innov;
+      double offset = 0.0, log_det = 0.0;
+      auto ss_it = state_space.find(sensor.name);
+      if (ss_it != state_space.end()) {
+        // GLS offset: the filter is linear, so the innovations of e − c are those of e minus
+        // c times those of a constant 1.
+        const std::vector<double> ze = standardized_innovations(e, ss_it->second, log_det);
+        double ld1 = 0.0;
+        const std::vector<double> z1 =
+            standardized_innovations(std::vector<double>(rows, 1.0), ss_it->second, ld1);
+        double num = 0.0, den = 0.0;
+        for (std::size_t i = 0; i < rows; ++i) {
+          num += ze[i] * z1[i];
+          den += z1[i] * z1[i];
+        }
+        offset = den > 0.0 ? num / den : 0.0;
+        innov.resize(rows);
+        for (std::size_t i = 0; i < rows; ++i) innov[i] = ze[i] - offset * z1[i];
+      } else {
+        const auto& phi = noise.at(sensor.name).phi;
+        const std::vector<double> w = prewhiten(e, phi);
+        const double sphi = std::accumulate(phi.begin(), phi.end(), 0.0);
+        const double wmean =
+            std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
+        offset = wmean / (1.0 - sphi);
+        innov.resize(w.size());
+        for (std::size_t i = 0; i < w.size(); ++i) innov[i] = w[i] - wmean;
       }
-      const double n = static_cast<double>(w.size());
+      double ss = 0.0;
+      for (double v : innov) ss += v * v;
+      const double n = static_cast<double>(innov.size());
       // A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
       // thermocouple's resolution).
       const double s2 = std::max(ss / n, 1e-12);
-      st.minus2loglik += n * (std::log(2.0 * M_PI * s2) + 1.0);
-      st.innovations += w.size();
+      st.minus2loglik += log_det + n * (std::log(2.0 * M_PI * s2) + 1.0);
+      st.innovations += innov.size();
       st.parameters += 2;  // offset and σ
       st.offset_c[sensor.name] = offset;
       double sq = 0.0, mx = 0.0;
@@ -62,6 +84,12 @@ struct Objective {
       st.max_abs_c[sensor.name] = mx;
       st.max_abs_all_c = std::max(st.max_abs_all_c, mx);
       st.rmse_all_c += sq;
+      if (innov.size() >= 30) {
+        const NoiseModel left = fit_noise(innov);
+        if (left.variance > 0.0) {
+          st.dispersion = std::max(st.dispersion, left.long_run_variance() / left.variance);
+        }
+      }
       const LjungBox lb = ljung_box(innov, 20, 0);
       if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
     }
@@ -234,7 +262,7 @@ class CandidateFitter {
   const AttributionOptions& opt_;
   std::map<std::vector<double>, double> cache_;
 
-  friend void intervals(CandidateFitter&, const Candidate&, const std::vector<double>&,
+  friend void intervals(CandidateFitter&, const Candidate&, const std::vector<double>&, double,
                         CandidateFit&);
 };
 
@@ -263,13 +291,13 @@ double dvalue_du(const CandidateParameter& p, double u) {
 }
 
 void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<double>& u,
-               CandidateFit& out) {
+               double dispersion, CandidateFit& out) {
   const std::size_t d = cand.parameters.size();
   out.correlation.assign(d, std::vector<double>(d, 0.0));
   for (std::size_t i = 0; i < d; ++i) out.correlation[i][i] = 1.0;
   if (d == 1) {
     const double f0 = fit.value(u);
-    const double target = f0 + kChi2_95_1;
+    const double target = f0 + kChi2_95_1 * dispersion;
     bool hit_lo = false, hit_hi = false;
     const double ulo = profile_end(fit, u[0], 0.0, target, hit_lo);
     const double uhi = profile_end(fit, u[0], 1.0, target, hit_hi);
@@ -303,9 +331,9 @@ void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<do
     const double det = fxx * fyy - fxy * fxy;
     double cov[2][2] = {{std::nan(""), std::nan("")}, {std::nan(""), std::nan("")}};
     if (det > 0 && fxx > 0) {
-      cov[0][0] = 2 * fyy / det;
-      cov[1][1] = 2 * fxx / det;
-      cov[0][1] = cov[1][0] = -2 * fxy / det;
+      cov[0][0] = 2 * dispersion * fyy / det;
+      cov[1][1] = 2 * dispersion * fxx / det;
+      cov[0][1] = cov[1][0] = -2 * dispersion * fxy / det;
       const double r = cov[0][1] / std::sqrt(cov[0][0] * cov[1][1]);
       out.correlation[0][1] = out.correlation[1][0] = r;
     }
@@ -348,9 +376,9 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   if (!out.supported) return out;
   CandidateFitter fitter(rec, sim, cand, obj, opt);
   const std::vector<double> u = fitter.optimise();
-  intervals(fitter, cand, u, out);
   out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
   out.stats = obj.evaluate(out.fitted);
+  intervals(fitter, cand, u, out.stats.dispersion, out);
   out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));
   out.evaluations = fitter.evaluations + 1;
   return out;
@@ -362,7 +390,17 @@ std::map<std::string, NoiseModel> noise_from_residual(const Recording& rec, cons
   for (const auto& s : rec.sensors) {
     std::vector<double> e(rec.size());
     for (std::size_t i = 0; i < e.size(); ++i) e[i] = s.values_c[i] - p.at(s.name)[i];
-    out[s.name] = fit_noise(e, opt);
+    NoiseModel m = fit_noise(e, opt);
+    // Yule–Walker persistence is biased low in a recording of a few hundred samples (Kendall:
+    // E φ̂ ≈ φ − (1 + 3φ)/n), which would make the whitened likelihood, and so every interval,
+    // overconfident. Scale the coefficients so that their sum carries the same correction as
+    // the long-run variance does (noise_model.cpp).
+    const double sum = std::accumulate(m.phi.begin(), m.phi.end(), 0.0);
+    if (sum > 0.0 && m.n > 0) {
+      const double target = std::min(sum + (1.0 + 3.0 * sum) / static_cast<double>(m.n), 0.99);
+      for (double& f : m.phi) f *= target / sum;
+    }
+    out[s.name] = m;
   }
   return out;
 }
@@ -454,9 +492,17 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     const Prediction& best =
         fits.front().delta_bic > 0 ? fits.front().fitted : out.baseline_prediction;
     obj.noise = noise_from_residual(recording, best, options.noise);
+    if (options.state_space_noise) {
+      for (const auto& sn : recording.sensors) {
+        std::vector<double> e(n);
+        for (std::size_t i = 0; i < n; ++i) e[i] = sn.values_c[i] - best.at(sn.name)[i];
+        obj.state_space[sn.name] = fit_ar1_plus_white(e);
+      }
+    }
     score_all(fits);
   }
   out.noise = obj.noise;
+  out.state_space = obj.state_space;
   out.ranked = std::move(fits);
   out.evaluations += 1;
 
@@ -572,9 +618,21 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
                        std::to_string(leftover) + " K against a located peak of " +
                        std::to_string(peak_before) + " K)");
   }
-  if (best->stats.whiteness.p_value < options.whiteness_alpha) {
-    problems.push_back("refit residuals are not white (Ljung-Box p " +
-                       std::to_string(best->stats.whiteness.p_value) + ")");
+  for (const auto& sl : out.after.sensors) {
+    const double sd = std::sqrt(sl.noise.variance);
+    const double rmse = best->stats.rmse_c.at(sl.sensor);
+    if (rmse > options.rmse_noise_ratio_max * sd) {
+      problems.push_back("refit RMSE " + std::to_string(rmse) + " K on " + sl.sensor +
+                         " is more than " + std::to_string(options.rmse_noise_ratio_max) +
+                         " x its noise sd " + std::to_string(sd) + " K");
+    }
+  }
+  // The whiteness p-value is the worst sensor's: Bonferroni over the sensors.
+  const double lb_p = std::min(
+      1.0, best->stats.whiteness.p_value * static_cast<double>(recording.sensors.size()));
+  if (lb_p < options.whiteness_alpha) {
+    problems.push_back("refit residuals are not white (Ljung-Box p " + std::to_string(lb_p) +
+                       ", Bonferroni over sensors)");
   }
   if (!problems.empty()) {
     out.verdict = "unexplained";
@@ -631,6 +689,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
                       {"max_abs_error_c", s.max_abs_c},
                       {"rmse_all_c", s.rmse_all_c},
                       {"max_abs_error_all_c", s.max_abs_all_c},
+                      {"dispersion", s.dispersion},
                       {"ljung_box",
                        {{"q", s.whiteness.q},
                         {"lags", s.whiteness.lags},
@@ -643,6 +702,11 @@ core::Json Attribution::to_json(const Recording& recording) const {
     noise_j[name] = {{"ar_coefficients", m.phi},
                      {"innovation_sd_c", std::sqrt(m.innovation_variance)},
                      {"rho1", m.rho1}};
+    if (auto it = state_space.find(name); it != state_space.end()) {
+      noise_j[name]["ar1_plus_white"] = {{"phi", it->second.phi},
+                                         {"ar_sd_c", std::sqrt(it->second.ar_variance)},
+                                         {"white_sd_c", std::sqrt(it->second.white_variance)}};
+    }
   }
   j["noise_model"] = noise_j;
   j["candidates"] = core::Json::array();
