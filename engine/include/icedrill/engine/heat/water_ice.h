@@ -13,7 +13,9 @@ double saturation_pressure_pa(double t_k);
 
 // Latent heat of sublimation, J/mol. Murphy & Koop (2005) Eq. 5.
 double latent_heat_j_per_mol(double t_k);
-inline double latent_heat_j_per_kg(double t_k) { return latent_heat_j_per_mol(t_k) / kMolarMass; }
+inline double latent_heat_j_per_kg(double t_k) {
+  return latent_heat_j_per_mol(t_k) / kMolarMass;
+}
 
 // Hertz–Knudsen sublimation mass flux into vacuum, kg/(m²·s):
 // J = α p_sat(T) sqrt(m / (2π k_B T)), m the mass of one molecule, α the sticking

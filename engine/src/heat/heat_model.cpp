@@ -1,0 +1,602 @@
+// The heat model: lanes of state, the sub-stepped explicit update that calls the terms, the
+// probes and the ledger. Terms live in terms/; the scenario is parsed in heat_config.cpp.
+#include "icedrill/engine/heat/heat_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "heat_config.h"
+#include "heat_series.h"
+#include "heat_term.h"
+#include "icedrill/core/error.h"
+#include "icedrill/core/units.h"
+
+namespace icedrill::engine::heat {
+
+// Defined in heat_hdf5.cpp.
+void write_heat_hdf5(std::int64_t file, const SeriesStore& series,
+                     const std::vector<LaneResult>& results);
+void write_heat_snapshot(std::int64_t group, const LaneField& temperature,
+                         const std::vector<std::string>& fields);
+
+namespace {
+
+using core::units::kelvin_to_celsius;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+BodyGeometry make_geometry(const MechanicalContext& ctx, const CommonSettings& c) {
+  BodyGeometry g;
+  g.mech = ctx;
+  g.elements = ctx.drill.elements;
+  g.element_length = ctx.drill.element_length;
+  g.drill_density = c.drill_density;
+  if (g.elements < 1 || !(g.element_length > 0.0))
+    throw core::InternalError("heat: the drill needs at least one element of positive length");
+  const double ro = ctx.drill.outer_radius, rs = ctx.drill.shaft_radius;
+  const double pi = std::numbers::pi;
+  // The auger: a solid shaft plus the helical flight, whose axial share of the annulus is its
+  // thickness over the pitch. The bit (element 0) is a full disc of the outer radius.
+  const double auger =
+      c.cross_section > 0.0
+          ? c.cross_section
+          : pi * rs * rs + pi * (ro * ro - rs * rs) * std::min(1.0, c.flight_thickness / c.pitch);
+  const double bit = c.bit_cross_section > 0.0 ? c.bit_cross_section : pi * ro * ro;
+  for (int e = 0; e < g.elements; ++e) {
+    const double a = e == 0 ? bit : auger;
+    g.element_area.push_back(a);
+    g.element_mass.push_back(g.drill_density * a * g.element_length);
+    g.element_surface.push_back(2.0 * pi * ro * g.element_length);
+  }
+  double rho = 0.0;
+  for (std::size_t i = 0; i < ctx.mass.size(); ++i)
+    rho += ctx.mass[i] / (4.0 / 3.0 * pi * std::pow(ctx.radius[i], 3));
+  if (!ctx.mass.empty()) g.soil_density = rho / double(ctx.mass.size());
+  return g;
+}
+
+class HeatModelImpl final : public HeatModel {
+ public:
+  HeatModelImpl(HeatConfig cfg, const MechanicalContext& ctx)
+      : cfg_(std::move(cfg)),
+        geom_(make_geometry(ctx, cfg_.common)),
+        ledger_(static_cast<int>(cfg_.lanes.size())) {
+    const int L = lanes();
+    if (ctx.radius.size() != ctx.mass.size())
+      throw core::InternalError("heat: radius and mass lists differ in length");
+    // One instance per term any lane uses, in registry order so that every lane (and a
+    // separate one-lane run) applies the terms in the same order.
+    for (const auto& info : term_registry()) {
+      LaneRow on = LaneRow::Zero(L);
+      for (int l = 0; l < L; ++l) on(l) = cfg_.lanes[std::size_t(l)].has_term(info.name) ? 1 : 0;
+      if (on.maxCoeff() == 0.0) continue;
+      TermSetup setup{std::string(info.name), cfg_.lanes, geom_, ledger_, on};
+      terms_.push_back(info.make(setup));
+      exposure_ = exposure_ || terms_.back()->needs_exposure();
+    }
+    // Lanes whose state is linear in temperature (constant c_p and k, no ice): T = T0 + ΔE/C.
+    simple_.resize(L);
+    ice_on_.resize(L);
+    sensor_on_.resize(L);
+    for (int l = 0; l < L; ++l) {
+      const auto& lane = cfg_.lanes[std::size_t(l)];
+      ice_on_(l) = lane.has_term("ice") && lane.soil.moisture > 0.0 ? 1.0 : 0.0;
+      simple_(l) = lane.soil.cp.is_constant() && lane.soil.k.is_constant() && ice_on_(l) == 0.0;
+      sensor_on_(l) = lane.has_term("sensor_lag") ? 1.0 : 0.0;
+    }
+    const double mdt = ctx.mechanical_dt;
+    substeps_ = (cfg_.common.thermal_dt > 0.0 && mdt > 0.0)
+                    ? std::max(1, static_cast<int>(std::lround(cfg_.common.thermal_dt / mdt)))
+                    : 1;
+    st_.n = static_cast<int>(ctx.mass.size());
+    st_.lanes = L;
+    st_.elements = geom_.elements;
+    st_.mass = ctx.mass;
+    st_.radius = ctx.radius;
+  }
+
+  int substeps() const override { return substeps_; }
+  int lanes() const override { return static_cast<int>(cfg_.lanes.size()); }
+  std::vector<std::string> lane_names() const override {
+    std::vector<std::string> n;
+    for (const auto& l : cfg_.lanes) n.push_back(l.name);
+    return n;
+  }
+  const LaneField& particle_temperatures() const override { return st_.temperature; }
+  const LaneField& drill_temperatures() const override { return st_.drill_temperature; }
+  const LaneField& ice_mass() const override { return st_.ice; }
+
+  void begin(const ParticleView& particles, const DrillView& drill) override {
+    const int n = st_.n, L = st_.lanes, ne = st_.elements;
+    if (static_cast<int>(particles.x.size()) != n)
+      throw core::InternalError("heat: particle count changed between creation and begin()");
+    auto resize = [&](LaneField& f, int rows) { f.setZero(rows, L); };
+    for (LaneField* f :
+         {&st_.energy, &st_.temperature, &st_.capacity, &st_.conductivity, &st_.specific_heat,
+          &st_.ice, &energy0_, &ice0_, &peak_, &d_energy_, &d_ice_})
+      resize(*f, n);
+    for (LaneField* f :
+         {&st_.drill_energy, &st_.drill_temperature, &st_.drill_capacity, &st_.drill_conductivity,
+          &st_.drill_specific_heat, &drill_energy0_, &d_drill_energy_})
+      resize(*f, ne);
+    st_.dry_fraction = LaneRow::Ones(L);
+    st_.ice_lost = LaneRow::Zero(L);
+    st_.sensor.resize(L);
+    t0_.resize(L);
+    for (int l = 0; l < L; ++l) {
+      const auto& lane = cfg_.lanes[std::size_t(l)];
+      const double w = ice_on_(l) > 0.0 ? lane.soil.moisture : 0.0;
+      st_.dry_fraction(l) = 1.0 - w;
+      t0_(l) = lane.soil.initial_k;
+      for (int i = 0; i < n; ++i) {
+        const double m = st_.mass[std::size_t(i)];
+        st_.ice(i, l) = w * m;
+        st_.temperature(i, l) = t0_(l);
+        energy0_(i, l) = m * (1.0 - w) * lane.soil.cp.h(t0_(l)) + w * m * ice_enthalpy(t0_(l));
+      }
+      for (int e = 0; e < ne; ++e) {
+        st_.drill_temperature(e, l) = lane.drill.initial_k;
+        drill_energy0_(e, l) =
+            geom_.element_mass[std::size_t(e)] * lane.drill.cp.h(lane.drill.initial_k);
+      }
+      st_.sensor(l) = lane.drill.initial_k;
+    }
+    ice0_ = st_.ice;
+    derive_all();
+    peak_ = st_.temperature;
+    collected_.assign(std::size_t(n), 0);
+    captured_ = false;
+    time_ = 0.0;
+    next_probe_ = 0.0;
+    max_split_.assign(std::size_t(L), 1);
+    series_ = SeriesStore{};
+    series_.lanes = L;
+    series_.elements = ne;
+    series_.lane_names = lane_names();
+    series_.columns = {"bit_element_c",    "bit_sensor_c", "sample_mean_c",
+                       "sample_min_c",     "sample_max_c", "sample_particles",
+                       "collected_peak_c", "ice_lost_kg",  "stored_particles_j",
+                       "stored_drill_j",   "drive_work_j", "torque_omega_work_j"};
+    for (int id = 0; id < ledger_.size(); ++id) series_.columns.push_back(ledger_.name(id) + "_j");
+    series_.values.assign(series_.columns.size(), {});
+    began_ = true;
+    if (exposure_) compute_exposure(particles, drill);
+    capture(particles, drill);
+    record(particles, drill);
+  }
+
+  void advance(const ThermalStepInput& in, const ParticleView& particles,
+               const DrillView& drill) override {
+    if (!began_) throw core::InternalError("heat: advance() before begin()");
+    check_input(in, particles);
+    const int L = st_.lanes;
+    if (exposure_) compute_exposure(particles, drill);
+    StepContext ctx{in,
+                    particles,
+                    drill,
+                    st_,
+                    d_energy_,
+                    d_drill_energy_,
+                    d_ice_,
+                    in.t0,
+                    in.dt,
+                    LaneRow::Zero(L),
+                    LaneRow::Zero(L),
+                    LaneRow::Zero(L),
+                    ledger_};
+    LaneRow rate = LaneRow::Zero(L);
+    for (auto& t : terms_) t->add_rate(ctx, rate);
+    std::vector<int> split(std::size_t(L), 1);
+    int most = 1;
+    for (int l = 0; l < L; ++l) {
+      const double want = in.dt * rate(l) / cfg_.common.safety;
+      if (!std::isfinite(want) || want > 1e7)
+        throw core::InternalError("heat: lane '" + cfg_.lanes[std::size_t(l)].name +
+                                  "' would need " + std::to_string(want) +
+                                  " sub-steps in one thermal step (conductance too large)");
+      split[std::size_t(l)] = std::max(1, static_cast<int>(std::ceil(want)));
+      most = std::max(most, split[std::size_t(l)]);
+      max_split_[std::size_t(l)] = std::max(max_split_[std::size_t(l)], split[std::size_t(l)]);
+    }
+    for (int s = 0; s < most; ++s) {
+      for (int l = 0; l < L; ++l) {
+        const int nl = split[std::size_t(l)];
+        const bool active = s < nl;
+        ctx.dt_sub(l) = active ? in.dt / nl : 0.0;
+        ctx.fraction(l) = active ? 1.0 / nl : 0.0;
+        ctx.sub_t0(l) = in.t0 + s * (in.dt / nl);
+      }
+      d_energy_.setZero();
+      d_drill_energy_.setZero();
+      d_ice_.setZero();
+      for (auto& t : terms_) t->apply(ctx);
+      st_.energy += d_energy_;
+      st_.drill_energy += d_drill_energy_;
+      if (ice_on_.maxCoeff() > 0.0) {
+        st_.ice += d_ice_;
+        st_.ice_lost -= d_ice_.colwise().sum();
+      }
+      derive(ctx.dt_sub > 0.0);
+    }
+    for (auto& t : terms_) t->end_step(ctx, st_);
+    for (int l = 0; l < L; ++l)
+      if (sensor_on_(l) == 0.0) st_.sensor(l) = st_.drill_temperature(0, l);
+    peak_ = peak_.max(st_.temperature);
+    drive_work_ += in.drive_work;
+    torque_omega_work_ += in.torque_omega_mean * in.dt;
+    time_ = in.t0 + in.dt;
+    // Until lifting starts the collected sample follows the region; at the first step with
+    // the drill moving up it is frozen (PHYSICS.md: the particles inside when lifting starts).
+    if (!captured_) {
+      capture(particles, drill);
+      captured_ = drill.feed_speed < 0.0;
+    }
+    if (time_ >= next_probe_ - 1e-9 * std::max(1.0, cfg_.common.probe_interval))
+      record(particles, drill);
+  }
+
+  void permute(std::span<const std::int32_t> new_to_old) override {
+    if (static_cast<int>(new_to_old.size()) != st_.n)
+      throw core::InternalError("heat: permutation of the wrong length");
+    auto perm = [&](LaneField& f) {
+      if (f.rows() != st_.n) return;
+      LaneField g(f.rows(), f.cols());
+      for (int k = 0; k < st_.n; ++k) g.row(k) = f.row(new_to_old[std::size_t(k)]);
+      f.swap(g);
+    };
+    for (LaneField* f : {&st_.energy, &st_.temperature, &st_.capacity, &st_.conductivity,
+                         &st_.specific_heat, &st_.ice, &energy0_, &ice0_, &peak_})
+      perm(*f);
+    auto perm_vec = [&](auto& v) {
+      if (static_cast<int>(v.size()) != st_.n) return;
+      auto w = v;
+      for (int k = 0; k < st_.n; ++k)
+        w[std::size_t(k)] = v[std::size_t(new_to_old[std::size_t(k)])];
+      v.swap(w);
+    };
+    perm_vec(st_.mass);
+    perm_vec(st_.radius);
+    perm_vec(collected_);
+    perm_vec(st_.exposed_area);
+  }
+
+  void finish(double t) override {
+    if (!began_) return;
+    time_ = std::max(time_, t);
+    // Without a lift the collected sample is the region's content at the last step.
+    captured_ = true;
+    if (series_.time.empty() || series_.time.back() < time_) record_values();
+  }
+
+  std::vector<LaneResult> results() const override {
+    std::vector<LaneResult> out;
+    const LaneRow stored_p = st_.energy.colwise().sum();
+    const LaneRow stored_d = st_.drill_energy.colwise().sum();
+    const LaneRow gen = ledger_.total(Ledger::Kind::kSource);
+    const LaneRow lost = ledger_.total(Ledger::Kind::kSink);
+    for (int l = 0; l < st_.lanes; ++l) {
+      LaneResult r;
+      r.name = cfg_.lanes[std::size_t(l)].name;
+      r.bit_element_c = kelvin_to_celsius(st_.drill_temperature(0, l));
+      r.bit_temperature_c = kelvin_to_celsius(st_.sensor(l));
+      const bool sampled = sample_mean_.size() == std::size_t(st_.lanes);
+      r.sample_mean_temperature_c =
+          sampled ? kelvin_to_celsius(sample_mean_[std::size_t(l)]) : kNaN;
+      r.sample_min_temperature_c = sampled ? kelvin_to_celsius(sample_min_[std::size_t(l)]) : kNaN;
+      r.sample_max_temperature_c = sampled ? kelvin_to_celsius(sample_max_[std::size_t(l)]) : kNaN;
+      r.sample_particles = sample_count_;
+      const auto [peak, peak_mean, count] = collected_peak(l);
+      r.sample_peak_temperature_c = kelvin_to_celsius(peak);
+      r.sample_peak_mean_temperature_c = kelvin_to_celsius(peak_mean);
+      r.collected_particles = count;
+      r.ice_lost_kg = st_.ice_lost(l);
+      r.drive_work_j = drive_work_;
+      r.torque_omega_work_j = torque_omega_work_;
+      for (int e = 0; e < st_.elements; ++e)
+        r.drill_elements_c.push_back(kelvin_to_celsius(st_.drill_temperature(e, l)));
+      for (int id = 0; id < ledger_.size(); ++id) {
+        const auto kind = ledger_.kind(id);
+        if (kind == Ledger::Kind::kInfo) continue;
+        r.ledger.push_back({ledger_.name(id), kind == Ledger::Kind::kSource, ledger_.value(id)(l)});
+        if (ledger_.name(id).rfind("friction", 0) == 0) r.frictional_heat_j += ledger_.value(id)(l);
+      }
+      r.stored_particles_j = stored_p(l);
+      r.stored_drill_j = stored_d(l);
+      r.generated_j = gen(l);
+      r.lost_j = lost(l);
+      const double stored = stored_p(l) + stored_d(l);
+      const double scale = std::max({std::abs(gen(l)), std::abs(stored), std::abs(lost(l))});
+      r.energy_balance_relative_error =
+          scale > 0.0 ? std::abs(gen(l) - stored - lost(l)) / scale : 0.0;
+      r.max_split = max_split_.empty() ? 1 : max_split_[std::size_t(l)];
+      out.push_back(std::move(r));
+    }
+    return out;
+  }
+
+  void write_hdf5(std::int64_t file_id) const override {
+    write_heat_hdf5(file_id, series_, results());
+  }
+  std::vector<std::string> snapshot_fields() const override {
+    std::vector<std::string> f;
+    for (const auto& lane : cfg_.lanes) {
+      std::string s = "temperature_c_";
+      for (char ch : lane.name)
+        s += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-') ? ch : '_';
+      f.push_back(s);
+    }
+    return f;
+  }
+  void write_snapshot(std::int64_t group_id) const override {
+    write_heat_snapshot(group_id, st_.temperature, snapshot_fields());
+  }
+
+ private:
+  void check_input(const ThermalStepInput& in, const ParticleView& particles) const {
+    if (!(in.dt > 0.0)) throw core::InternalError("heat: thermal step with dt <= 0");
+    if (static_cast<int>(particles.x.size()) != st_.n)
+      throw core::InternalError("heat: particle count changed during the run");
+    const auto bad = [&](std::int32_t i) { return i < 0 || i >= st_.n; };
+    for (const auto& p : in.pairs)
+      if (bad(p.i) || bad(p.j) || p.i == p.j)
+        throw core::InternalError("heat: pair exchange with an invalid particle index");
+    for (const auto& c : in.drill)
+      if (bad(c.particle) || c.element < 0 || c.element >= st_.elements)
+        throw core::InternalError("heat: drill exchange with an invalid index");
+    for (const auto& w : in.walls)
+      if (bad(w.particle)) throw core::InternalError("heat: wall exchange with an invalid index");
+  }
+
+  void derive_all() { derive(LaneRow::Ones(st_.lanes) > 0.0); }
+
+  // Temperatures, capacities and conductivities from the stored enthalpy, lanes in `active`.
+  template <typename Mask>
+  void derive(const Mask& active) {
+    const int n = st_.n;
+    for (int l = 0; l < st_.lanes; ++l) {
+      if (!active(l)) continue;
+      const auto& lane = cfg_.lanes[std::size_t(l)];
+      const auto& soil = lane.soil;
+      if (simple_(l) > 0.0) {
+        const double c = soil.specific_heat;
+        for (int i = 0; i < n; ++i) {
+          const double mc = st_.mass[std::size_t(i)] * c;
+          st_.temperature(i, l) = t0_(l) + st_.energy(i, l) / mc;
+          st_.capacity(i, l) = mc;
+          st_.conductivity(i, l) = soil.conductivity;
+          st_.specific_heat(i, l) = c;
+        }
+      } else {
+        const double dry = st_.dry_fraction(l);
+        for (int i = 0; i < n; ++i) {
+          const double ms = st_.mass[std::size_t(i)] * dry, mi = st_.ice(i, l);
+          const double target = energy0_(i, l) + st_.energy(i, l);
+          double t = st_.temperature(i, l);
+          // Newton on m_s h_s(T) + m_i h_i(T) = H; both enthalpies are smooth and increasing.
+          for (int it = 0; it < 60; ++it) {
+            const double f = ms * soil.cp.h(t) + mi * ice_enthalpy(t) - target;
+            const double c = ms * soil.cp.c(t) + mi * ice_specific_heat(t);
+            const double step = f / std::max(c, 1e-30);
+            t -= step;
+            if (std::abs(step) <= 1e-14 * std::abs(t)) break;
+          }
+          st_.temperature(i, l) = t;
+          st_.capacity(i, l) = ms * soil.cp.c(t) + mi * ice_specific_heat(t);
+          st_.conductivity(i, l) = soil.k.k(t);
+          st_.specific_heat(i, l) = st_.capacity(i, l) / st_.mass[std::size_t(i)];
+        }
+      }
+      const auto& dr = lane.drill;
+      for (int e = 0; e < st_.elements; ++e) {
+        const double m = geom_.element_mass[std::size_t(e)];
+        double t;
+        if (dr.cp.is_constant())
+          t = dr.initial_k + st_.drill_energy(e, l) / (m * dr.specific_heat);
+        else
+          t = dr.cp.temperature((drill_energy0_(e, l) + st_.drill_energy(e, l)) / m,
+                                st_.drill_temperature(e, l));
+        st_.drill_temperature(e, l) = t;
+        st_.drill_capacity(e, l) = m * dr.cp.c(t);
+        st_.drill_conductivity(e, l) = dr.k.k(t);
+        st_.drill_specific_heat(e, l) = dr.cp.c(t);
+      }
+    }
+  }
+
+  // The bed's top layer (particles whose top lies within one radius of the highest particle
+  // top in their column of a 2-D grid) exposes its projected area π r² upwards; the drill
+  // exposes its envelope above the bed surface, and the bit's face while above it.
+  void compute_exposure(const ParticleView& p, const DrillView& d) {
+    const int n = st_.n;
+    st_.exposed_area.assign(std::size_t(n), 0.0);
+    double rmax = 0.0;
+    for (int i = 0; i < n; ++i) rmax = std::max(rmax, st_.radius[std::size_t(i)]);
+    if (n > 0 && rmax > 0.0) {
+      const double cell = 2.0 * rmax;
+      const double rb = std::max(geom_.mech.bucket_radius, rmax);
+      const int m = std::max(1, static_cast<int>(std::ceil(2.0 * rb / cell)) + 2);
+      std::vector<double> top(std::size_t(m) * std::size_t(m),
+                              -std::numeric_limits<double>::infinity());
+      std::vector<int> index(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) {
+        const int cx = std::clamp(
+            static_cast<int>((p.x[std::size_t(i)] - d.axis_x + rb) / cell) + 1, 0, m - 1);
+        const int cy = std::clamp(
+            static_cast<int>((p.y[std::size_t(i)] - d.axis_y + rb) / cell) + 1, 0, m - 1);
+        const int k = cy * m + cx;
+        index[std::size_t(i)] = k;
+        top[std::size_t(k)] =
+            std::max(top[std::size_t(k)], p.z[std::size_t(i)] + st_.radius[std::size_t(i)]);
+      }
+      for (int i = 0; i < n; ++i) {
+        const double r = st_.radius[std::size_t(i)];
+        if (p.z[std::size_t(i)] + r >= top[std::size_t(index[std::size_t(i)])] - r)
+          st_.exposed_area[std::size_t(i)] = std::numbers::pi * r * r;
+      }
+    }
+    st_.drill_exposed_area.assign(std::size_t(st_.elements), 0.0);
+    const double surface = geom_.mech.bed_top_z;
+    for (int e = 0; e < st_.elements; ++e) {
+      const double lo = d.tip_z + e * geom_.element_length, hi = lo + geom_.element_length;
+      const double frac = std::clamp((hi - std::max(lo, surface)) / geom_.element_length, 0.0, 1.0);
+      double a = frac * geom_.element_surface[std::size_t(e)];
+      if (e == 0 && d.tip_z > surface) a += std::numbers::pi * d.outer_radius * d.outer_radius;
+      st_.drill_exposed_area[std::size_t(e)] = a;
+    }
+  }
+
+  bool in_sample(const ParticleView& p, const DrillView& d, int i) const {
+    const auto& c = cfg_.common;
+    const double off = c.sample_offset >= 0.0 ? c.sample_offset : geom_.element_length;
+    const double dx = p.x[std::size_t(i)] - d.axis_x, dy = p.y[std::size_t(i)] - d.axis_y;
+    const double z = p.z[std::size_t(i)] - d.tip_z;
+    const double r = 0.5 * c.sample_diameter;
+    return dx * dx + dy * dy < r * r && z >= off && z < off + c.sample_height;
+  }
+
+  void capture(const ParticleView& p, const DrillView& d) {
+    for (int i = 0; i < st_.n; ++i) collected_[std::size_t(i)] = in_sample(p, d, i) ? 1 : 0;
+  }
+
+  std::tuple<double, double, int> collected_peak(int l) const {
+    double peak = -std::numeric_limits<double>::infinity(), sum = 0.0;
+    int count = 0;
+    for (int i = 0; i < st_.n; ++i) {
+      if (!collected_[std::size_t(i)]) continue;
+      peak = std::max(peak, peak_(i, l));
+      sum += peak_(i, l);
+      ++count;
+    }
+    if (count == 0) return {kNaN, kNaN, 0};
+    return {peak, sum / count, count};
+  }
+
+  void sample_stats(const ParticleView& p, const DrillView& d) {
+    const int L = st_.lanes;
+    sample_mean_.assign(std::size_t(L), kNaN);
+    sample_min_.assign(std::size_t(L), kNaN);
+    sample_max_.assign(std::size_t(L), kNaN);
+    LaneRow sum = LaneRow::Zero(L),
+            lo = LaneRow::Constant(L, std::numeric_limits<double>::infinity());
+    LaneRow hi = -lo;
+    double weight = 0.0;
+    sample_count_ = 0;
+    for (int i = 0; i < st_.n; ++i) {
+      if (!in_sample(p, d, i)) continue;
+      const double w = std::pow(st_.radius[std::size_t(i)], 3);  // volume weight
+      sum += w * st_.temperature.row(i);
+      lo = lo.min(st_.temperature.row(i));
+      hi = hi.max(st_.temperature.row(i));
+      weight += w;
+      ++sample_count_;
+    }
+    if (sample_count_ == 0) return;
+    for (int l = 0; l < L; ++l) {
+      sample_mean_[std::size_t(l)] = sum(l) / weight;
+      sample_min_[std::size_t(l)] = lo(l);
+      sample_max_[std::size_t(l)] = hi(l);
+    }
+  }
+
+  void record(const ParticleView& p, const DrillView& d) {
+    sample_stats(p, d);
+    record_values();
+    const double dt = cfg_.common.probe_interval;
+    next_probe_ = dt > 0.0 ? (std::floor(time_ / dt + 1e-9) + 1.0) * dt : time_;
+  }
+
+  void record_values() {
+    const int L = st_.lanes;
+    series_.time.push_back(time_);
+    const auto results_now = results();
+    for (int l = 0; l < L; ++l) {
+      const auto& r = results_now[std::size_t(l)];
+      std::vector<double> v = {r.bit_element_c,
+                               r.bit_temperature_c,
+                               r.sample_mean_temperature_c,
+                               r.sample_min_temperature_c,
+                               r.sample_max_temperature_c,
+                               double(r.sample_particles),
+                               r.sample_peak_temperature_c,
+                               r.ice_lost_kg,
+                               r.stored_particles_j,
+                               r.stored_drill_j,
+                               r.drive_work_j,
+                               r.torque_omega_work_j};
+      for (int id = 0; id < ledger_.size(); ++id) v.push_back(ledger_.value(id)(l));
+      for (std::size_t c = 0; c < v.size(); ++c) series_.values[c].push_back(v[c]);
+    }
+    for (int e = 0; e < st_.elements; ++e)
+      for (int l = 0; l < L; ++l)
+        series_.drill.push_back(kelvin_to_celsius(st_.drill_temperature(e, l)));
+  }
+
+  HeatConfig cfg_;
+  BodyGeometry geom_;
+  Ledger ledger_;
+  std::vector<std::unique_ptr<HeatTerm>> terms_;
+  bool exposure_ = false, began_ = false, captured_ = false;
+  int substeps_ = 1;
+  ThermalState st_;
+  LaneField energy0_, drill_energy0_, ice0_, peak_, d_energy_, d_drill_energy_, d_ice_;
+  LaneRow simple_, ice_on_, sensor_on_, t0_;
+  std::vector<char> collected_;
+  std::vector<int> max_split_;
+  double time_ = 0.0, next_probe_ = 0.0, drive_work_ = 0.0, torque_omega_work_ = 0.0;
+  std::vector<double> sample_mean_, sample_min_, sample_max_;
+  int sample_count_ = 0;
+  SeriesStore series_;
+};
+
+}  // namespace
+
+core::Json LaneResult::to_json() const {
+  auto num = [](double v) -> core::Json {
+    if (std::isfinite(v)) return v;
+    return nullptr;
+  };
+  core::Json j;
+  j["name"] = name;
+  j["bit_temperature_c"] = num(bit_temperature_c);
+  j["bit_element_c"] = num(bit_element_c);
+  j["sample_mean_temperature_c"] = num(sample_mean_temperature_c);
+  j["sample_min_temperature_c"] = num(sample_min_temperature_c);
+  j["sample_max_temperature_c"] = num(sample_max_temperature_c);
+  j["sample_particles"] = sample_particles;
+  j["sample_peak_temperature_c"] = num(sample_peak_temperature_c);
+  j["sample_peak_mean_temperature_c"] = num(sample_peak_mean_temperature_c);
+  j["collected_particles"] = collected_particles;
+  j["ice_lost_kg"] = ice_lost_kg;
+  j["frictional_heat_j"] = frictional_heat_j;
+  j["drive_work_j"] = drive_work_j;
+  j["torque_omega_work_j"] = torque_omega_work_j;
+  j["energy_balance_relative_error"] = energy_balance_relative_error;
+  core::Json ledger_json = core::Json::object();
+  for (const auto& line : ledger)
+    ledger_json[(line.source ? "generated." : "lost.") + line.name + "_j"] = line.joules;
+  ledger_json["stored_particles_j"] = stored_particles_j;
+  ledger_json["stored_drill_j"] = stored_drill_j;
+  ledger_json["generated_j"] = generated_j;
+  ledger_json["lost_j"] = lost_j;
+  j["ledger"] = ledger_json;
+  j["drill_elements_c"] = drill_elements_c;
+  j["max_stable_substeps"] = max_split;
+  return j;
+}
+
+std::unique_ptr<HeatModel> make_heat_model(const core::Json& scenario, const std::string& source,
+                                           const MechanicalContext& ctx) {
+  HeatConfig cfg = parse_heat_config(scenario, source);
+  if (!cfg.enabled) return nullptr;
+  return std::make_unique<HeatModelImpl>(std::move(cfg), ctx);
+}
+
+std::vector<std::pair<std::string, std::string>> heat_term_names() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& t : term_registry())
+    out.emplace_back(std::string(t.name), std::string(t.summary));
+  return out;
+}
+
+}  // namespace icedrill::engine::heat

@@ -1,0 +1,12 @@
+// name, part of the paper's model (on by default), summary. One line per heat term.
+ICEDRILL_HEAT_TERM(contact_conduction, true, "particle-particle conduction, Q = 2 k a dT (paper Eq. 1)")
+ICEDRILL_HEAT_TERM(drill_conduction, true, "particle-drill conduction, Eq. 1 with the harmonic-mean k")
+ICEDRILL_HEAT_TERM(friction, true, "dissipated contact energy as heat, split by effusivity")
+ICEDRILL_HEAT_TERM(drill_axial, true, "axial conduction between the drill elements")
+ICEDRILL_HEAT_TERM(bit_source, false, "bit heat from drive power (eta torque omega) or cutting energy")
+ICEDRILL_HEAT_TERM(radiation, false, "radiation of exposed drill and bed surfaces to the environment")
+ICEDRILL_HEAT_TERM(convection, false, "convection of exposed drill and bed surfaces to the gas")
+ICEDRILL_HEAT_TERM(ice, false, "particle ice: heat capacity and Hertz-Knudsen sublimation sink")
+ICEDRILL_HEAT_TERM(wall_conduction, false, "conduction to container walls held at a fixed temperature")
+ICEDRILL_HEAT_TERM(drill_string, false, "heat leak from the top element into the drill string")
+ICEDRILL_HEAT_TERM(sensor_lag, false, "first-order thermocouple lag on the bit sensor")

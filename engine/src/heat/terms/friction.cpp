@@ -1,0 +1,88 @@
+// Frictional heating: the mechanical energy the contact law dissipates at drill–particle
+// contacts (sliding, viscous damping, rolling resistance: the mechanics integrates all of it)
+// becomes heat at the contact, split between drill and particle by thermal effusivity
+// e = sqrt(k ρ c): the drill takes β = e_d / (e_d + e_p) (PHYSICS.md §2). Optionally the
+// energy dissipated at particle–particle contacts heats both particles equally.
+#include <cmath>
+
+#include "../heat_term.h"
+
+namespace icedrill::engine::heat {
+namespace {
+
+class Friction final : public HeatTerm {
+ public:
+  explicit Friction(const TermSetup& s)
+      : drill_line_(s.ledger.add("friction_drill_contacts", Ledger::Kind::kSource)),
+        to_drill_line_(s.ledger.add("friction_to_drill", Ledger::Kind::kInfo)),
+        pp_line_(s.ledger.add("friction_particle_contacts", Ledger::Kind::kSource)) {
+    s.check_keys({"partition", "drill_fraction", "particle_particle"});
+    const auto partition = s.text("partition", "effusivity", {"effusivity", "fixed"});
+    const LaneRow fraction = s.number("drill_fraction", 0.5, 0.0, 1.0);
+    const LaneRow pp = s.flag("particle_particle", false);
+    const int L = s.lane_count();
+    on_ = s.on;
+    pp_on_ = s.on * pp;
+    fixed_.resize(L);
+    fixed_beta_ = fraction;
+    for (int l = 0; l < L; ++l)
+      fixed_(l) = partition[static_cast<std::size_t>(l)] == "fixed" ? 1.0 : 0.0;
+    rho_p_ = s.geom.soil_density;
+    rho_d_ = s.geom.drill_density;
+    share_.resize(L);
+    beta_.resize(L);
+    acc_.resize(L);
+    acc_drill_.resize(L);
+    heat_.resize(L);
+    to_drill_.resize(L);
+  }
+
+  void apply(StepContext& ctx) override {
+    const auto& st = ctx.state;
+    share_ = ctx.fraction * on_;
+    acc_.setZero();
+    acc_drill_.setZero();
+    for (const auto& x : ctx.in.drill) {
+      if (x.energy == 0.0) continue;
+      const auto ep =
+          (st.conductivity.row(x.particle) * rho_p_ * st.specific_heat.row(x.particle)).sqrt();
+      const auto ed =
+          (st.drill_conductivity.row(x.element) * rho_d_ * st.drill_specific_heat.row(x.element))
+              .sqrt();
+      beta_ = (fixed_ > 0.0).select(fixed_beta_, ed / (ed + ep));
+      heat_ = x.energy * share_;
+      to_drill_ = heat_ * beta_;
+      ctx.d_drill_energy.row(x.element) += to_drill_;
+      ctx.d_energy.row(x.particle) += heat_ - to_drill_;
+      acc_ += heat_;
+      acc_drill_ += to_drill_;
+    }
+    ctx.ledger.book(drill_line_, acc_);
+    ctx.ledger.book(to_drill_line_, acc_drill_);
+    if (pp_on_.maxCoeff() > 0.0) {
+      share_ = ctx.fraction * pp_on_;
+      acc_.setZero();
+      for (const auto& p : ctx.in.pairs) {
+        if (p.energy == 0.0) continue;
+        heat_ = (0.5 * p.energy) * share_;
+        ctx.d_energy.row(p.i) += heat_;
+        ctx.d_energy.row(p.j) += heat_;
+        acc_ += heat_ + heat_;
+      }
+      ctx.ledger.book(pp_line_, acc_);
+    }
+  }
+
+ private:
+  int drill_line_, to_drill_line_, pp_line_;
+  LaneRow on_, pp_on_, fixed_, fixed_beta_, share_, beta_, acc_, acc_drill_, heat_, to_drill_;
+  double rho_p_ = 3000.0, rho_d_ = 7850.0;
+};
+
+}  // namespace
+
+ICEDRILL_HEAT_TERM_FACTORY(friction) {
+  return std::make_unique<Friction>(setup);
+}
+
+}  // namespace icedrill::engine::heat
