@@ -21,9 +21,11 @@ constexpr const char* kSoilThermal[] = {"thermal_conductivity",
                                         "emissivity",
                                         "k_model",
                                         "cp_model"};
+// Keys of `heat` shared by all lanes (a lane may not set them) ...
 constexpr const char* kCommonHeat[] = {
-    "enabled",          "terms",  "lanes", "thermal_dt_s", "probe_interval_s",
-    "stability_safety", "sample", "drill"};
+    "enabled", "lanes", "thermal_dt_s", "probe_interval_s", "stability_safety", "sample", "drill"};
+// ... and the other known keys besides the terms' own objects.
+constexpr const char* kLaneHeat[] = {"terms", "initial_regions"};
 
 double ranged(const Json& obj, const std::string& key, double fallback, double lo, double hi,
               const std::string& where, const std::string& path) {
@@ -150,6 +152,7 @@ void check_heat_keys(const Json& heat, const std::string& where) {
   for (const auto& [key, value] : heat.items()) {
     if (std::find(std::begin(kCommonHeat), std::end(kCommonHeat), key) != std::end(kCommonHeat))
       continue;
+    if (std::find(std::begin(kLaneHeat), std::end(kLaneHeat), key) != std::end(kLaneHeat)) continue;
     if (find_term(key)) continue;
     std::string names;
     for (const auto& t : term_registry()) names += ", " + std::string(t.name);
@@ -158,6 +161,35 @@ void check_heat_keys(const Json& heat, const std::string& where) {
                            "stability_safety, sample, drill or a term's name" +
                                names);
   }
+}
+
+std::vector<InitialRegion> parse_regions(const Json& heat, const std::string& where) {
+  std::vector<InitialRegion> out;
+  const auto it = heat.find("initial_regions");
+  if (it == heat.end()) return out;
+  if (!it->is_array())
+    throw core::InputError("heat.initial_regions must be a list", where,
+                           "write [{\"box_mm\": [x0, x1, y0, y1, z0, z1], \"temperature_c\": T}]");
+  for (std::size_t k = 0; k < it->size(); ++k) {
+    const Json& r = (*it)[k];
+    const std::string w = where + ".initial_regions[" + std::to_string(k) + "]";
+    if (!r.is_object()) throw core::InputError("a region must be an object", w, "see docs/heat.md");
+    core::check_known_keys(r, {"box_mm", "temperature_c"}, w);
+    const Json& box = core::require(r, "box_mm", w);
+    if (!box.is_array() || box.size() != 6)
+      throw core::InputError("box_mm must list x0, x1, y0, y1, z0, z1 in mm", w,
+                             "give six numbers");
+    InitialRegion reg;
+    for (std::size_t q = 0; q < 6; ++q) {
+      if (!box[q].is_number())
+        throw core::InputError("box_mm holds a non-number", w, "give six numbers");
+      reg.box[q] = 1e-3 * box[q].get<double>();
+    }
+    reg.temperature_k = celsius_to_kelvin(
+        ranged(r, "temperature_c", 0.0, -273.0, 2000.0, w, "heat.initial_regions.temperature_c"));
+    out.push_back(reg);
+  }
+  return out;
 }
 
 LaneSettings parse_lane(std::string name, std::string where, Json doc) {
@@ -171,6 +203,7 @@ LaneSettings parse_lane(std::string name, std::string where, Json doc) {
   lane.soil = parse_soil(lane.doc, lane.where);
   lane.drill = parse_drill(lane.doc, lane.where);
   lane.env = parse_environment(lane.doc, lane.where);
+  lane.regions = parse_regions(heat, lane.where + ": heat");
   return lane;
 }
 

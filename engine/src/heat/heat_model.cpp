@@ -114,7 +114,7 @@ class HeatModelImpl final : public HeatModel {
     auto resize = [&](LaneField& f, int rows) { f.setZero(rows, L); };
     for (LaneField* f :
          {&st_.energy, &st_.temperature, &st_.capacity, &st_.conductivity, &st_.specific_heat,
-          &st_.ice, &energy0_, &ice0_, &peak_, &d_energy_, &d_ice_})
+          &st_.ice, &energy0_, &ice0_, &peak_, &d_energy_, &d_ice_, &t_init_})
       resize(*f, n);
     for (LaneField* f :
          {&st_.drill_energy, &st_.drill_temperature, &st_.drill_capacity, &st_.drill_conductivity,
@@ -123,17 +123,24 @@ class HeatModelImpl final : public HeatModel {
     st_.dry_fraction = LaneRow::Ones(L);
     st_.ice_lost = LaneRow::Zero(L);
     st_.sensor.resize(L);
-    t0_.resize(L);
     for (int l = 0; l < L; ++l) {
       const auto& lane = cfg_.lanes[std::size_t(l)];
       const double w = ice_on_(l) > 0.0 ? lane.soil.moisture : 0.0;
       st_.dry_fraction(l) = 1.0 - w;
-      t0_(l) = lane.soil.initial_k;
       for (int i = 0; i < n; ++i) {
         const double m = st_.mass[std::size_t(i)];
+        double t = lane.soil.initial_k;
+        for (const auto& r : lane.regions) {
+          const double px = particles.x[std::size_t(i)], py = particles.y[std::size_t(i)],
+                       pz = particles.z[std::size_t(i)];
+          if (px >= r.box[0] && px <= r.box[1] && py >= r.box[2] && py <= r.box[3] &&
+              pz >= r.box[4] && pz <= r.box[5])
+            t = r.temperature_k;
+        }
         st_.ice(i, l) = w * m;
-        st_.temperature(i, l) = t0_(l);
-        energy0_(i, l) = m * (1.0 - w) * lane.soil.cp.h(t0_(l)) + w * m * ice_enthalpy(t0_(l));
+        st_.temperature(i, l) = t;
+        t_init_(i, l) = t;
+        energy0_(i, l) = m * (1.0 - w) * lane.soil.cp.h(t) + w * m * ice_enthalpy(t);
       }
       for (int e = 0; e < ne; ++e) {
         st_.drill_temperature(e, l) = lane.drill.initial_k;
@@ -246,7 +253,7 @@ class HeatModelImpl final : public HeatModel {
       f.swap(g);
     };
     for (LaneField* f : {&st_.energy, &st_.temperature, &st_.capacity, &st_.conductivity,
-                         &st_.specific_heat, &st_.ice, &energy0_, &ice0_, &peak_})
+                         &st_.specific_heat, &st_.ice, &energy0_, &ice0_, &peak_, &t_init_})
       perm(*f);
     auto perm_vec = [&](auto& v) {
       if (static_cast<int>(v.size()) != st_.n) return;
@@ -362,7 +369,7 @@ class HeatModelImpl final : public HeatModel {
         const double c = soil.specific_heat;
         for (int i = 0; i < n; ++i) {
           const double mc = st_.mass[std::size_t(i)] * c;
-          st_.temperature(i, l) = t0_(l) + st_.energy(i, l) / mc;
+          st_.temperature(i, l) = t_init_(i, l) + st_.energy(i, l) / mc;
           st_.capacity(i, l) = mc;
           st_.conductivity(i, l) = soil.conductivity;
           st_.specific_heat(i, l) = c;
@@ -539,8 +546,8 @@ class HeatModelImpl final : public HeatModel {
   bool exposure_ = false, began_ = false, captured_ = false;
   int substeps_ = 1;
   ThermalState st_;
-  LaneField energy0_, drill_energy0_, ice0_, peak_, d_energy_, d_drill_energy_, d_ice_;
-  LaneRow simple_, ice_on_, sensor_on_, t0_;
+  LaneField energy0_, drill_energy0_, ice0_, peak_, d_energy_, d_drill_energy_, d_ice_, t_init_;
+  LaneRow simple_, ice_on_, sensor_on_;
   std::vector<char> collected_;
   std::vector<int> max_split_;
   double time_ = 0.0, next_probe_ = 0.0, drive_work_ = 0.0, torque_omega_work_ = 0.0;

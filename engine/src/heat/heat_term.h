@@ -40,6 +40,13 @@ struct EnvironmentSettings {
   double pressure = 0.0;    // Pa
 };
 
+// Particles whose centre lies in the box start at the region's temperature (later regions
+// win); the rest at materials.soil.initial_temperature_c.
+struct InitialRegion {
+  double box[6] = {0, 0, 0, 0, 0, 0};  // x0, x1, y0, y1, z0, z1 in m
+  double temperature_k = 0.0;
+};
+
 // One lane: its name, its own copy of the scenario with the lane's `set` applied, and the
 // thermal settings parsed from it.
 struct LaneSettings {
@@ -50,6 +57,7 @@ struct LaneSettings {
   SoilSettings soil;
   DrillSettings drill;
   EnvironmentSettings env;
+  std::vector<InitialRegion> regions;
   bool has_term(std::string_view t) const;
 };
 
