@@ -82,8 +82,10 @@ TEST(HeatConduction, ContactRadiusCorrection) {
   const double q_on = on->particle_temperatures()(1, 0) - t_start;
   const double q_off = off->particle_temperatures()(1, 0) - t_start;
   // Same material on both sides: E*_sim/E*_real = E_sim/E_real, E_real = 2 G (1 + ν) = 7.5e9.
-  EXPECT_NEAR(q_on / q_off, std::cbrt(1e8 / 7.5e9), 1e-12);
-  EXPECT_NEAR(q_off, 2.0 * 2.0 * a * 180.0 * dt / (bed.mass[1] * 600.0), 1e-12 * q_off);
+  // The rises (≈ 3e-6 K) are read off temperatures near 93 K, which resolve ~1e-14 K: the
+  // ratio is good to ~1e-8.
+  EXPECT_NEAR(q_on / q_off, std::cbrt(1e8 / 7.5e9), 1e-7);
+  EXPECT_NEAR(q_off, 2.0 * 2.0 * a * 180.0 * dt / (bed.mass[1] * 600.0), 1e-7 * q_off);
 }
 
 // A chain of N equal spheres, insulated ends, the left half hot: the mean temperature of the
@@ -104,9 +106,9 @@ TEST(HeatConduction, ChainAgainstFourier) {
   const double a = 1e-4, g = 2.0 * 10.0 * a, cap = bed.mass[0] * 700.0;
   const double len = n * d, diff = g * d * d / cap;
   const double t_end = 0.05 * len * len / diff;  // D t / ℓ² = 0.05: far from equilibrium
-  const int steps = 2000;
+  const int steps = 4000;
   const double dt = t_end / steps;
-  ASSERT_LT(dt * 2 * g / cap, 0.5);  // a stable, accurate explicit step
+  ASSERT_LT(dt * 2 * g / cap, 0.26);  // a stable, accurate explicit step
   en::ThermalStepInput in;
   in.dt = dt;
   for (int i = 0; i + 1 < n; ++i) in.pairs.push_back({i, i + 1, a * dt, 0.0});
@@ -114,7 +116,7 @@ TEST(HeatConduction, ChainAgainstFourier) {
   for (int k = 0; k < steps; ++k) {
     in.t0 = k * dt;
     m->advance(in, bed.view(), bed.drill);
-    if ((k + 1) % 200) continue;
+    if ((k + 1) % 400) continue;
     const double t = (k + 1) * dt;
     double cold = 0.0;
     for (int i = n / 2; i < n; ++i) cold += m->particle_temperatures()(i, 0) - 173.15;
@@ -130,7 +132,7 @@ TEST(HeatConduction, ChainAgainstFourier) {
   // The chain is Fourier's rod sampled at 100 cells: the discretisation error in the
   // cold-half mean is O(1/N) of the 100 K step near the front at early times; 0.2 % of the
   // step (0.2 K) bounds it at N = 100 (0.5 K at N = 40 in a trial: it scales like 1/N).
-  EXPECT_LT(worst, 0.2);
+  EXPECT_LT(worst, 0.2) << worst;
   EXPECT_GT(worst, 0.0);
 }
 
@@ -145,7 +147,7 @@ TEST(HeatConduction, ParticleDrillBothWays) {
                       {{"thermal_conductivity", 40.0}, {"initial_temperature_c", t_drill_c}});
     s["heat"]["drill_conduction"]["area_correction"] = false;
     auto m = make(s, bed);
-    const double a = 1e-4, dt = 1e-3;
+    const double a = 1e-4, dt = 2e-3;
     en::ThermalStepInput in;
     in.dt = dt;
     in.drill.push_back({0, 0, a * dt, 0.0});

@@ -60,7 +60,8 @@ TEST(HeatIce, SublimationAgainstHertzKnudsen) {
   EXPECT_LT(m->particle_temperatures()(0, 0), 190.0);
 }
 
-// No ice is lost at the paper's −180 °C within a run (the flux is ~1e-15 of that at 190 K).
+// At the paper's −180 °C the loss over 80 s is ~1e-23 kg, 1e-16 of the ice: still exactly the
+// Hertz–Knudsen amount (the temperature does not move at all).
 TEST(HeatIce, NegligibleAtNinetyKelvin) {
   Bed bed;
   bed.add(0.0, 0.0, 0.05, 0.5e-3);
@@ -68,7 +69,10 @@ TEST(HeatIce, NegligibleAtNinetyKelvin) {
   s["heat"]["ice"] = {{"surfaces", "all"}};
   auto m = make(s, bed);
   m->advance(heat_pulse(0, 80.0, 0.0), bed.view(), bed.drill);
-  EXPECT_LT(m->results()[0].ice_lost_kg, 1e-25);
+  const double area = 4 * M_PI * 0.25e-6 * (0.05 * 3000.0 / 920.0);
+  const double expected = ice::hertz_knudsen_flux(93.15) * area * 80.0;
+  EXPECT_NEAR(m->results()[0].ice_lost_kg, expected, 1e-9 * expected);
+  EXPECT_LT(expected, 1e-15 * 0.05 * bed.mass[0]);
 }
 
 // Heat capacity with ice: m(1−w) c_s ΔT + m w (h_ice(T1) − h_ice(T0)) = Q.

@@ -92,3 +92,10 @@ std::unique_ptr<HeatModel> make_heat_model(const core::Json& scenario, const std
 std::vector<std::pair<std::string, std::string>> heat_term_names();
 
 }  // namespace icedrill::engine::heat
+
+// The mechanics' driver names these from icedrill::engine (contracts.md).
+namespace icedrill::engine {
+using heat::HeatModel;
+using heat::make_heat_model;
+using heat::MechanicalContext;
+}  // namespace icedrill::engine
