@@ -27,9 +27,9 @@ double hertz_knudsen_flux(double t, double alpha) {
 double temperature_for_flux(double flux, double alpha) {
   double lo = 100.0, hi = 400.0;
   if (!(flux > 0.0) || !(alpha > 0.0)) {
-    throw core::InputError("sublimation flux and coefficient must be positive (flux " +
-                               std::to_string(flux) + ")",
-                           "ice-loss threshold", "give a positive acceptable loss and time");
+    throw core::InputError(
+        "sublimation flux and coefficient must be positive (flux " + std::to_string(flux) + ")",
+        "ice-loss threshold", "give a positive acceptable loss and time");
   }
   const double target = std::log(flux);
   if (target < std::log(hertz_knudsen_flux(lo, alpha)) ||

@@ -18,6 +18,8 @@ struct PairExchange {
   std::int32_t j = 0;
   double radius_time = 0.0;  // ∫ a dt, a = elastic contact radius sqrt(r* δ)   [m·s]
   double energy = 0.0;       // mechanical energy dissipated at the contact, all channels [J]
+  // The same energy by channel (energy is their sum) [J]. Added by the mechanics side.
+  double sliding = 0.0, normal_damping = 0.0, tangential_damping = 0.0, rolling = 0.0;
 };
 
 // A particle–drill contact: the drill element is the one whose axial slice holds the
@@ -27,6 +29,8 @@ struct DrillExchange {
   std::int32_t element = 0;
   double radius_time = 0.0;  // ∫ a dt with the particle–steel E* and r* = particle radius
   double energy = 0.0;       // dissipated energy at this contact [J]
+  // The same energy by channel (energy is their sum) [J]. Added by the mechanics side.
+  double sliding = 0.0, normal_damping = 0.0, tangential_damping = 0.0, rolling = 0.0;
 };
 
 // A particle–container contact (cylinder wall id 0, floor id 1).
@@ -43,9 +47,9 @@ struct ThermalStepInput {
   std::vector<PairExchange> pairs;
   std::vector<DrillExchange> drill;
   std::vector<WallExchange> walls;
-  double drive_work = 0.0;    // ∫ (torque·ω + axial force·feed speed) dt over the step [J]
+  double drive_work = 0.0;  // ∫ (torque·ω + axial force·feed speed) dt over the step [J]
   double torque_omega_mean = 0.0;  // mean drive power over the step, torque·ω [W]
-  double mean_omega = 0.0;    // rad/s over the step
+  double mean_omega = 0.0;         // rad/s over the step
 };
 
 // Read-only views of the particle state at the end of the thermal step (SI units).
@@ -61,9 +65,9 @@ struct ParticleView {
 struct DrillView {
   double axis_x = 0.0, axis_y = 0.0;
   double tip_z = 0.0;
-  double angle = 0.0;      // rotation angle, rad
-  double omega = 0.0;      // rad/s
-  double feed_speed = 0.0; // m/s, positive downwards
+  double angle = 0.0;       // rotation angle, rad
+  double omega = 0.0;       // rad/s
+  double feed_speed = 0.0;  // m/s, positive downwards
   int elements = 30;
   double element_length = 0.005;
   double outer_radius = 0.0125;

@@ -1,0 +1,134 @@
+// The Hertz–Mindlin contact law with Coulomb friction, viscous damping from the coefficient
+// of restitution and constant-directional-torque rolling friction, written on plain doubles
+// so that the pair, wall and mesh loops all inline the same arithmetic.
+//
+// Model (the LIGGGHTS 3.8 `hertz tangential history rolling_friction cdt` family):
+//   kn = 4/3 E* sqrt(R* δ), Fn = kn δ − γn vn,  γn = d sqrt(2 E* sqrt(R* δ) m*)
+//   kt = 8 G* sqrt(R* δ),   ξ += vt dt (rotated into the tangent plane each step),
+//   Ft = −kt ξ − γt vt,     γt = d sqrt(kt m*),  |kt ξ| ≤ μ|Fn| (ξ rescaled when sliding)
+//   Mr = −μr (kn δ) R* ω_rel/|ω_rel| with its twisting part removed  (CDT rolling model)
+// d = 2 sqrt(5/6)|β| (see material.h for how β follows from the restitution and how
+// tensile normal force is handled).
+#pragma once
+
+#include <cmath>
+
+#include "icedrill/engine/material.h"
+
+namespace icedrill::engine {
+
+// Power dissipated at one contact, by channel [W].
+struct ContactPower {
+  double sliding = 0.0, normal_damping = 0.0, tangential_damping = 0.0, rolling = 0.0;
+};
+
+struct ContactForce {
+  double fx, fy, fz;  // force on body i [N]
+  double cx, cy, cz;  // n × Ft: torque on a body of radius r is −r (n × Ft)
+  double mx, my, mz;  // rolling torque on body i (body j gets −M) [N·m]
+  double a;           // elastic contact radius sqrt(R* δ) [m]
+  double fn;          // normal force magnitude (after clamping) [N]
+  ContactPower power;
+};
+
+// n: unit normal pointing from body j to body i; vr = velocity of i's surface point minus
+// j's at the contact; wr = ω_i − ω_j; shear: the tangential history ξ (in/out).
+template <bool kPower>
+inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double nz, double delta,
+                          double r_eff, double m_eff, double vrx, double vry, double vrz,
+                          double wrx, double wry, double wrz, double dt, double* shear,
+                          ContactForce& out) {
+  const double sq = std::sqrt(r_eff * delta);
+  const double kn = (4.0 / 3.0) * pc.e_star * sq;
+  const double kt = 8.0 * pc.g_star * sq;
+  const double vn = vrx * nx + vry * ny + vrz * nz;
+  const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+
+  const double fn_el = kn * delta;
+  const double gn = pc.damping * std::sqrt(2.0 * pc.e_star * sq * m_eff);
+  double fn_d = -gn * vn;
+  double fn = fn_el + fn_d;
+  if (pc.clamp_tensile && fn < 0.0) {
+    fn = 0.0;
+    fn_d = -fn_el;
+  }
+
+  // Keep ξ in the current tangent plane with its length (the contact frame turns).
+  double sx = shear[0], sy = shear[1], sz = shear[2];
+  const double sn = sx * nx + sy * ny + sz * nz;
+  if (sn != 0.0) {
+    const double old2 = sx * sx + sy * sy + sz * sz;
+    sx -= sn * nx;
+    sy -= sn * ny;
+    sz -= sn * nz;
+    const double new2 = sx * sx + sy * sy + sz * sz;
+    if (new2 > 0.0) {
+      const double s = std::sqrt(old2 / new2);
+      sx *= s;
+      sy *= s;
+      sz *= s;
+    }
+  }
+  sx += vtx * dt;
+  sy += vty * dt;
+  sz += vtz * dt;
+
+  double ftx = -kt * sx, fty = -kt * sy, ftz = -kt * sz;
+  const double fs2 = ftx * ftx + fty * fty + ftz * ftz;
+  const double fmax = pc.friction * std::fabs(fn);
+  const double gt = pc.damping * std::sqrt(kt * m_eff);
+  bool sliding = false;
+  if (fs2 > fmax * fmax) {
+    const double ratio = fmax / std::sqrt(fs2);
+    sx *= ratio;
+    sy *= ratio;
+    sz *= ratio;
+    ftx *= ratio;
+    fty *= ratio;
+    ftz *= ratio;
+    sliding = true;
+  } else {
+    ftx -= gt * vtx;
+    fty -= gt * vty;
+    ftz -= gt * vtz;
+  }
+  shear[0] = sx;
+  shear[1] = sy;
+  shear[2] = sz;
+
+  out.fx = fn * nx + ftx;
+  out.fy = fn * ny + fty;
+  out.fz = fn * nz + ftz;
+  out.cx = ny * ftz - nz * fty;
+  out.cy = nz * ftx - nx * ftz;
+  out.cz = nx * fty - ny * ftx;
+  out.a = sq;
+  out.fn = fn;
+
+  out.mx = out.my = out.mz = 0.0;
+  const double wr2 = wrx * wrx + wry * wry + wrz * wrz;
+  if (pc.rolling > 0.0 && wr2 > 0.0) {
+    const double s = -pc.rolling * fn_el * r_eff / std::sqrt(wr2);
+    double mx = s * wrx, my = s * wry, mz = s * wrz;
+    const double mn = mx * nx + my * ny + mz * nz;
+    mx -= mn * nx;
+    my -= mn * ny;
+    mz -= mn * nz;
+    out.mx = mx;
+    out.my = my;
+    out.mz = mz;
+  }
+  if constexpr (kPower) {
+    out.power.normal_damping = -fn_d * vn;
+    if (sliding) {
+      out.power.sliding = -(ftx * vtx + fty * vty + ftz * vtz);
+      out.power.tangential_damping = 0.0;
+    } else {
+      out.power.sliding = 0.0;
+      out.power.tangential_damping = gt * (vtx * vtx + vty * vty + vtz * vtz);
+    }
+    out.power.rolling = -(out.mx * wrx + out.my * wry + out.mz * wrz);
+  }
+}
+
+}  // namespace icedrill::engine

@@ -1,0 +1,143 @@
+// The DEM core: particles in a cylindrical bucket with a floor, an optional rigid triangle-
+// mesh drill, Hertz–Mindlin contacts found through linked cells and a half Verlet list with
+// a skin, velocity-Verlet integration, OpenMP that gives the same bits for the same thread
+// count, and the per-contact integrals (∫a dt, dissipated energy by channel) that the heat
+// side needs, accumulated inside the one contact loop.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <span>
+#include <vector>
+
+#include "icedrill/engine/drill_motion.h"
+#include "icedrill/engine/material.h"
+#include "icedrill/engine/particles.h"
+#include "icedrill/engine/thermal_coupling.h"
+#include "icedrill/engine/triangle_mesh.h"
+
+namespace icedrill::engine {
+
+struct DemSettings {
+  double dt = 1e-6;              // s
+  double skin = 0.0005;          // Verlet skin [m]; rebuild when a particle moved skin/2
+  double gravity = 1.62;         // m/s², along −z
+  int reorder_every = 25;        // re-order along a Morton curve every N list rebuilds (0: never)
+  int threads = 1;               // OpenMP threads (results are identical for a fixed count)
+  bool accumulate_heat = false;  // keep ∫a dt and dissipated energy per contact
+};
+
+struct ContainerSettings {
+  bool cylinder = true;
+  double radius = 0.0225;  // inner radius of the bucket, axis through (0, 0) [m]
+  bool floor = true;
+  double floor_z = 0.0;
+};
+
+struct DrillSettings {
+  bool enabled = false;
+  TriangleMesh mesh;  // body frame: axis z, bit's lowest point at z = 0
+  double axis_x = 0.0, axis_y = 0.0;
+  DrillMotion motion;
+  int elements = 30;
+  double element_length = 0.005;
+  double outer_radius = 0.0125, shaft_radius = 0.0075;
+  double length = 0.150;
+};
+
+// Sums over the current step (forces on the drill are the particles' reaction).
+struct StepTotals {
+  double drill_force_z = 0.0;  // upward force of the particles on the drill [N]
+  double drill_torque = 0.0;   // torque the drill applies to the particles about its axis,
+                               // in the sense of its rotation (the drive torque) [N·m]
+  double drill_power = 0.0;    // Σ F·v at the drill's contacts (drive power) [W]
+  std::int64_t pair_contacts = 0, drill_contacts = 0, wall_contacts = 0;
+  double dissipated_power = 0.0;  // all channels, all contacts [W] (only with heat on)
+};
+
+class Dem {
+ public:
+  static constexpr int kMeshSlots = 4;  // drill contacts kept per particle
+
+  Dem(Particles particles, const Material& soil, const Material& drill_material,
+      DampingModel damping, DemSettings settings, ContainerSettings container, DrillSettings drill);
+
+  // Advances one step of dt.
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t k = 0; k < steps; ++k) step();
+  }
+
+  const Particles& particles() const { return p_; }
+  Particles& mutable_particles() { return p_; }
+  double time() const { return static_cast<double>(step_) * s_.dt; }
+  std::int64_t step_count() const { return step_; }
+  const StepTotals& totals() const { return totals_; }
+  DrillState drill_state() const;
+  DrillView drill_view() const;
+  const DemSettings& settings() const { return s_; }
+  const ContainerSettings& container() const { return c_; }
+  const DrillSettings& drill() const { return d_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  double work() const { return work_; }  // ∫ drill power dt since t = 0 [J]
+  const PairConstants& soil_pair() const { return pp_; }
+  const PairConstants& drill_pair() const { return pd_; }
+  // Freezes (1) or frees (0) particles; the neighbour list is rebuilt.
+  void set_frozen(std::span<const std::uint8_t> frozen);
+
+  // Hands over, and clears, everything accumulated for the heat side since the last call.
+  void take_thermal(ThermalStepInput& out);
+  // Called with new_to_old whenever particles are re-ordered.
+  void set_permute_listener(std::function<void(std::span<const std::int32_t>)> f) {
+    on_permute_ = std::move(f);
+  }
+
+  // Exact state for checkpoint/restart (continues bit-identically for the same threads).
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+ private:
+  void build_lists();
+  bool needs_rebuild() const;
+  void reorder();
+  void compute_forces();
+  template <bool kHeat>
+  void pair_forces();
+  template <bool kHeat>
+  void body_forces();
+
+  Particles p_;
+  Material soil_, drill_mat_;
+  PairConstants pp_, pd_;  // soil–soil, soil–drill (the container is steel-like: drill's)
+  DemSettings s_;
+  ContainerSettings c_;
+  DrillSettings d_;
+  MeshGrid grid_;
+  std::int64_t step_ = 0, rebuilds_ = 0;
+  double work_ = 0.0;
+  StepTotals totals_;
+
+  // Half neighbour list (j > i, sorted), with per-entry tangential history and heat sums.
+  std::vector<std::int32_t> nb_start_, nb_j_;
+  std::vector<double> nb_shear_;      // 3 per entry
+  std::vector<double> nb_heat_;       // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
+  std::vector<double> x0_, y0_, z0_;  // positions at the last build
+  // Per-particle wall history: cylinder, floor (3 each) and their ∫a dt.
+  std::vector<double> wall_shear_, floor_shear_, wall_adt_, floor_adt_;
+  // Per-particle drill contact slots.
+  std::vector<std::int32_t> mesh_tri_;  // kMeshSlots per particle, −1 free
+  std::vector<double> mesh_shear_;      // 3 per slot
+  std::vector<double> mesh_heat_;       // 6 per slot: ∫a dt, 4 channels, element
+  std::vector<PairExchange> spilled_;   // heat of pairs that left the list mid-step
+  // Per-thread force buffers (threads > 1) and per-thread totals.
+  std::vector<double> tbuf_;
+  std::vector<StepTotals> tsum_;
+  // Heat bookkeeping over the thermal step.
+  double drive_work_ = 0.0, torque_omega_ = 0.0, omega_sum_ = 0.0;
+  std::int64_t heat_steps_ = 0;
+  std::function<void(std::span<const std::int32_t>)> on_permute_;
+};
+
+}  // namespace icedrill::engine
