@@ -16,6 +16,8 @@ DrillMotion::DrillMotion(double tip_z0, std::vector<MotionPhase> phases)
 
 DrillState DrillMotion::at(double t) const {
   DrillState s;
+  s.tip_z = tip_z0_;
+  if (starts_.empty()) return s;  // default-constructed: no motion
   const std::size_t n = phases_.size();
   std::size_t k = 0;
   while (k < n && t >= starts_[k + 1]) ++k;

@@ -88,13 +88,17 @@ Dem::Dem(Particles particles, const Material& soil, const Material& drill_materi
   mesh_tri_.assign(kMeshSlots * n, -1);
   mesh_shear_.assign(3 * kMeshSlots * n, 0.0);
   mesh_heat_.assign(6 * kMeshSlots * n, 0.0);
+  init_grid();
+  build_lists();
+  compute_forces();
+}
+
+void Dem::init_grid() {
   if (d_.enabled && !d_.mesh.triangles.empty()) {
     double rmax = 0.0;
     for (double r : p_.radius) rmax = std::max(rmax, r);
     grid_ = MeshGrid(d_.mesh, std::max(2.0 * rmax, 0.001), rmax * 1.0001);
   }
-  build_lists();
-  compute_forces();
 }
 
 DrillState Dem::drill_state() const {
@@ -832,6 +836,7 @@ void Dem::load(std::istream& in) {
   read_vec(in, nb_j_);
   read_vec(in, mesh_tri_);
   read_pod(in, totals_);
+  init_grid();
   const std::size_t T = static_cast<std::size_t>(s_.threads);
   if (T > 1) tbuf_.assign((T - 1) * 6 * p_.size(), 0.0);
   tsum_.assign(T, StepTotals{});

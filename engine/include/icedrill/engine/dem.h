@@ -84,6 +84,12 @@ class Dem {
   double work() const { return work_; }  // ∫ drill power dt since t = 0 [J]
   const PairConstants& soil_pair() const { return pp_; }
   const PairConstants& drill_pair() const { return pd_; }
+  void set_gravity(double g) { s_.gravity = g; }
+  // Restarts the clock and the work integral at t = 0 (a settled bed becomes a run's start).
+  void reset_clock() {
+    step_ = 0;
+    work_ = 0.0;
+  }
   // Freezes (1) or frees (0) particles; the neighbour list is rebuilt.
   void set_frozen(std::span<const std::uint8_t> frozen);
 
@@ -99,6 +105,7 @@ class Dem {
   void load(std::istream& in);
 
  private:
+  void init_grid();
   void build_lists();
   bool needs_rebuild() const;
   void reorder();

@@ -1,0 +1,116 @@
+// `icedrill simulate`: run one DEM drilling scenario and write run.h5 (+ .xdmf).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <numeric>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_util.h"
+#include "command_registry.h"
+#include "icedrill/core/error.h"
+#include "icedrill/core/progress.h"
+#include "icedrill/engine/bed.h"
+#include "icedrill/engine/scenario.h"
+#include "icedrill/engine/simulation.h"
+
+namespace icedrill::apps {
+namespace {
+
+// Particle-steps per second per thread assumed by --dry-run's estimate; measured on this
+// project's machine for drilling (bench/README.md, "DEM engine").
+constexpr double kEstimatedRatePerThread = 8e6;
+
+struct SimulateArgs {
+  std::string scenario, output, restart;
+  int threads = 1;
+  bool dry_run = false, json = false, no_cache = false;
+  double stop_time = -1.0;
+};
+
+void run(const SimulateArgs& a) {
+  engine::Scenario sc = engine::read_scenario(a.scenario);
+  if (a.no_cache) sc.bed.cache = false;
+  if (a.threads < 1)
+    throw core::InputError("--threads " + std::to_string(a.threads) + " is below 1", "command line",
+                           "give 1 or more threads");
+  const double t_end = a.stop_time >= 0 ? std::min(a.stop_time, sc.duration()) : sc.duration();
+  const double dt = sc.dt();
+  const auto steps = static_cast<long long>(std::llround(t_end / dt));
+  if (a.dry_run) {
+    const auto zc = engine::zone_counts(sc);
+    const long long n = std::accumulate(zc.begin(), zc.end(), 0LL);
+    const double est =
+        static_cast<double>(n) * static_cast<double>(steps) / (kEstimatedRatePerThread * a.threads);
+    core::Json j = {
+        {"particles", n},      {"timestep_s", dt},          {"rayleigh_time_s", sc.rayleigh_dt()},
+        {"steps", steps},      {"simulated_time_s", t_end}, {"estimated_wall_time_s", est},
+        {"threads", a.threads}};
+    if (a.json) {
+      print_json(j);
+    } else {
+      std::printf("particles      %lld\n", n);
+      std::printf("timestep       %.4g s (%.3g x Rayleigh time %.4g s)\n", dt,
+                  dt / sc.rayleigh_dt(), sc.rayleigh_dt());
+      std::printf("steps          %lld (%.4g s simulated)\n", steps, t_end);
+      std::printf(
+          "estimated wall %s on %d thread(s) (at %.3g particle-steps/s per thread, "
+          "bed settling not included)\n",
+          core::format_duration(est).c_str(), a.threads, kEstimatedRatePerThread);
+    }
+    return;
+  }
+  if (a.output.empty())
+    throw core::InputError("no output file given", "command line",
+                           "add -o run.h5 (or --dry-run to only plan the run)");
+  engine::RunOptions opt;
+  opt.threads = a.threads;
+  opt.progress = !a.json;
+  opt.output = a.output;
+  opt.version = ICEDRILL_VERSION;
+  opt.restart = a.restart;
+  opt.stop_time = a.stop_time;
+  const engine::RunSummary s = engine::run_simulation(sc, opt);
+  if (a.json) {
+    core::Json j = s.to_json();
+    j["output"] = a.output;
+    print_json(j);
+  } else {
+    std::printf("particles          %zu%s\n", s.particles,
+                s.bed_from_cache ? " (bed from cache)" : "");
+    std::printf("steps              %lld of %.4g s\n", static_cast<long long>(s.steps), s.dt);
+    std::printf("simulated          %.4g s, bit depth %.2f mm\n", s.simulated_time,
+                s.final_depth * 1e3);
+    std::printf("drill              torque %.4g N*m, force %.4g N (last 10 %%), work %.4g J\n",
+                s.mean_torque, s.mean_force, s.work);
+    std::printf("wall time          %s (%.3g particle-steps/s)\n",
+                core::format_duration(s.wall_time).c_str(),
+                s.loop_time > 0 ? static_cast<double>(s.particles) * s.steps / s.loop_time : 0.0);
+    std::printf("output             %s\n", a.output.c_str());
+  }
+}
+
+void setup(CLI::App& root) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* c = root.add_subcommand("simulate", "run one DEM drilling scenario, write run.h5");
+  c->add_option("--scenario,-s", args->scenario, "scenario JSON (docs/scenario.md)")->required();
+  c->add_option("-o,--output", args->output, "run file to write (HDF5, docs/run-file.md)");
+  c->add_option("--threads,-t", args->threads, "OpenMP threads (same count, same bits)");
+  c->add_flag("--dry-run", args->dry_run, "print particles, timestep, steps and estimated time");
+  c->add_flag("--json", args->json, "print a JSON summary on stdout");
+  c->add_option("--restart", args->restart, "continue from a checkpoint of the same scenario");
+  c->add_option("--stop-time", args->stop_time, "end early at this simulated time [s]");
+  c->add_flag("--no-bed-cache", args->no_cache, "settle the bed anew and do not store it");
+  set_examples(*c,
+               "  icedrill simulate --scenario examples/drilling/small.json -o run.h5 --threads 2\n"
+               "  icedrill simulate -s examples/paper/reference.json --dry-run\n"
+               "  icedrill simulate -s small.json -o run.h5 --json\n"
+               "  icedrill simulate -s small.json -o run.h5 --restart run.h5.checkpoint");
+  c->callback([args] { run(*args); });
+}
+
+}  // namespace
+
+ICEDRILL_COMMAND(simulate, 40, setup);
+
+}  // namespace icedrill::apps

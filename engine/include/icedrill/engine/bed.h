@@ -1,0 +1,40 @@
+// The packed bed: particles inserted zone by zone (small near the drill, larger outward),
+// settled under gravity until they are at rest, and cached on disk under a key made of
+// every mechanical parameter that shapes the bed, so that runs differing only in thermal
+// parameters (or in rpm, feed, output) settle once.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "icedrill/engine/dem.h"
+#include "icedrill/engine/scenario.h"
+
+namespace icedrill::engine {
+
+struct PreparedBed {
+  std::string state;  // Dem::save() of the settled bed (clock at 0)
+  std::size_t particles = 0;
+  double top_z = 0.0;           // highest particle top within the drill's footprint [m]
+  double surface_z = 0.0;       // mean height of the bed surface (top 2 % of particle tops) [m]
+  double kinetic_energy = 0.0;  // at the end of settling [J]
+  bool from_cache = false;
+  std::string cache_file;
+  std::int64_t settle_steps = 0;
+  double settle_wall_s = 0.0;
+};
+
+// Per-zone particle counts for the scenario (explicit count split by volume, or from depth).
+std::vector<long long> zone_counts(const Scenario& sc);
+// Loose, non-overlapping insertion on per-zone lattices (seeded, reproducible).
+Particles insert_bed(const Scenario& sc);
+// Everything that shapes the settled bed, as canonical JSON text (hashed for the file name).
+std::string bed_cache_key(const Scenario& sc);
+// Loads the bed from the cache or inserts and settles it (and stores it when caching is on).
+PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress);
+// A Dem over a bed state with the scenario's container and an optional drill.
+Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSettings drill,
+             bool accumulate_heat);
+ContainerSettings container_of(const Scenario& sc);
+
+}  // namespace icedrill::engine

@@ -1,0 +1,397 @@
+#include "icedrill/engine/simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "icedrill/core/atomic_file.h"
+#include "icedrill/core/error.h"
+#include "icedrill/core/progress.h"
+#include "icedrill/engine/auger.h"
+#include "icedrill/engine/run_file.h"
+
+#if __has_include("icedrill/engine/heat/heat_model.h")
+#include "icedrill/engine/heat/heat_model.h"
+#define ICEDRILL_HAVE_HEAT_MODEL 1
+#endif
+
+namespace icedrill::engine {
+
+core::Json RunSummary::to_json() const {
+  core::Json j = {
+      {"particles", particles},
+      {"steps", steps},
+      {"simulated_time_s", simulated_time},
+      {"wall_time_s", wall_time},
+      {"loop_time_s", loop_time},
+      {"particle_steps_per_s",
+       loop_time > 0 ? static_cast<double>(particles) * static_cast<double>(steps) / loop_time
+                     : 0.0},
+      {"timestep_s", dt},
+      {"final_depth_mm", final_depth * 1e3},
+      {"mean_torque_n_m", mean_torque},
+      {"mean_force_n", mean_force},
+      {"drive_work_j", work},
+      {"kinetic_energy_j", kinetic_energy},
+      {"mean_coordination", mean_coordination},
+      {"neighbour_rebuilds", rebuilds},
+      {"bed_from_cache", bed_from_cache},
+      {"bed_top_mm", bed_top * 1e3},
+      {"frozen_particles", frozen},
+      {"heat", heat}};
+  if (!heat_summary.is_null()) j["heat_results"] = heat_summary;
+  return j;
+}
+
+DrillSettings drill_settings(const Scenario& sc, double bed_top) {
+  DrillSettings d;
+  if (sc.drill.geometry == "none") return d;
+  d.enabled = true;
+  d.mesh = sc.drill.geometry == "stl" ? read_stl(sc.drill.stl_file, sc.drill.stl_scale)
+                                      : make_auger(sc.drill.auger);
+  d.motion = DrillMotion(bed_top + sc.drill.start_gap, sc.phases);
+  d.elements = sc.drill.elements;
+  d.length = sc.drill.auger.length;
+  d.element_length = sc.drill.auger.length / sc.drill.elements;
+  d.outer_radius = sc.drill.auger.outer_radius;
+  d.shaft_radius = sc.drill.auger.shaft_radius;
+  if (sc.drill.geometry == "stl") {
+    double rmax = 0.0, zmax = 0.0;
+    for (const Triangle& t : d.mesh.triangles)
+      for (const Vec3& v : {t.a, t.b, t.c}) {
+        rmax = std::max(rmax, std::hypot(v.x, v.y));
+        zmax = std::max(zmax, v.z);
+      }
+    d.outer_radius = rmax;
+    d.length = zmax;
+    d.element_length = zmax / sc.drill.elements;
+  }
+  return d;
+}
+
+std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p, double bed_top) {
+  std::vector<std::uint8_t> m(p.size(), 0);
+  if (!sc.bed.freeze) return m;
+  double deepest = bed_top + sc.drill.start_gap;
+  double z = deepest;
+  for (const MotionPhase& ph : sc.phases) {
+    z -= ph.feed_speed * ph.duration;
+    deepest = std::min(deepest, z);
+  }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    m[i] =
+        std::hypot(p.x[i], p.y[i]) > sc.bed.freeze_radius || p.z[i] < deepest - sc.bed.freeze_below;
+  return m;
+}
+
+namespace {
+
+const char kCkptMagic[] = "icedrill-checkpoint 1\n";
+
+struct Recorder {
+  Series series;
+  double force_sum = 0, torque_sum = 0, power_sum = 0;
+  std::int64_t n = 0;
+};
+
+void write_string(std::ostream& o, const std::string& s) {
+  const std::uint64_t n = s.size();
+  o.write(reinterpret_cast<const char*>(&n), 8);
+  o.write(s.data(), static_cast<std::streamsize>(n));
+}
+std::string read_string(std::istream& in) {
+  std::uint64_t n = 0;
+  in.read(reinterpret_cast<char*>(&n), 8);
+  if (!in || n > (1ull << 32)) throw core::InputError("checkpoint is truncated or corrupt");
+  std::string s(n, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(n));
+  if (!in) throw core::InputError("checkpoint is truncated");
+  return s;
+}
+
+void save_checkpoint(const std::string& path, const Scenario& sc, const Dem& dem,
+                     const Recorder& rec, double bed_top) {
+  std::ostringstream o;
+  o.write(kCkptMagic, sizeof kCkptMagic - 1);
+  write_string(o, sc.doc.dump());
+  o.write(reinterpret_cast<const char*>(&bed_top), 8);
+  const std::uint64_t ncol = rec.series.names.size();
+  o.write(reinterpret_cast<const char*>(&ncol), 8);
+  for (const std::string& name : rec.series.names) {
+    write_string(o, name);
+    const auto& c = rec.series.columns.at(name);
+    write_string(o, std::string(reinterpret_cast<const char*>(c.data()), c.size() * 8));
+  }
+  dem.save(o);
+  core::write_file_atomic(path, o.str());
+}
+
+void load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Recorder& rec,
+                     double& bed_top) {
+  std::istringstream in(core::read_text_file(path));
+  std::string magic(sizeof kCkptMagic - 1, '\0');
+  in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
+  if (!in || magic != kCkptMagic)
+    throw core::InputError("'" + path + "' is not an icedrill checkpoint", "--restart",
+                           "give a file written by icedrill simulate");
+  if (read_string(in) != sc.doc.dump())
+    throw core::InputError("checkpoint '" + path + "' was written for a different scenario",
+                           "--restart", "restart with the scenario that wrote it");
+  in.read(reinterpret_cast<char*>(&bed_top), 8);
+  std::uint64_t ncol = 0;
+  in.read(reinterpret_cast<char*>(&ncol), 8);
+  for (std::uint64_t k = 0; k < ncol && in; ++k) {
+    const std::string name = read_string(in);
+    const std::string raw = read_string(in);
+    std::vector<double> c(raw.size() / 8);
+    std::memcpy(c.data(), raw.data(), c.size() * 8);
+    rec.series.names.push_back(name);
+    rec.series.columns[name] = std::move(c);
+  }
+  dem.load(in);
+}
+
+}  // namespace
+
+RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunSummary sum;
+  const PreparedBed bed = prepare_bed(sc, opt.threads, opt.progress);
+  sum.bed_from_cache = bed.from_cache;
+  double bed_top = bed.top_z;
+  const double dt = sc.dt();
+  sum.dt = dt;
+
+  std::unique_ptr<ThermalCoupling> coupling;
+  int substeps = 1;
+  core::Json heat_summary;
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+  std::unique_ptr<HeatModel> heat_model;
+#endif
+  bool heat_on = false;
+  {
+    // A first Dem to know the particles at t = 0 for the heat side's context.
+    Dem probe = make_dem(sc, bed.state, 1, DrillSettings{}, false);
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+    if (opt.heat) {
+      MechanicalContext ctx;
+      ctx.soil_youngs_sim = sc.soil.youngs();
+      ctx.soil_poisson = sc.soil.poisson;
+      ctx.drill_youngs = sc.drill_material.youngs();
+      ctx.drill_poisson = sc.drill_material.poisson;
+      ctx.mechanical_dt = dt;
+      ctx.bucket_radius = sc.bed.bucket_radius;
+      ctx.floor_z = 0.0;
+      ctx.bed_top_z = bed_top;
+      ctx.radius = probe.particles().radius;
+      ctx.mass = probe.particles().mass;
+      DrillSettings d0 = drill_settings(sc, bed_top);
+      DrillView v;
+      v.tip_z = bed_top + sc.drill.start_gap;
+      v.elements = d0.elements;
+      v.element_length = d0.element_length;
+      v.outer_radius = d0.outer_radius;
+      v.shaft_radius = d0.shaft_radius;
+      ctx.drill = v;
+      heat_model = make_heat_model(sc.doc, sc.source, ctx);
+      if (heat_model) {
+        substeps = std::max(1, heat_model->substeps());
+        heat_on = true;
+      }
+    }
+#endif
+  }
+  Dem dem = make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on);
+  const std::vector<std::uint8_t> mask = far_field_mask(sc, dem.particles(), bed_top);
+  if (sc.bed.freeze) dem.set_frozen(mask);
+  for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
+
+  Recorder rec;
+  if (!opt.restart.empty()) load_checkpoint(opt.restart, sc, dem, rec, bed_top);
+  ThermalCoupling* hc = nullptr;
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+  hc = heat_model.get();
+#endif
+  auto view_of = [](const Dem& d) {
+    const Particles& p = d.particles();
+    return ParticleView{p.x, p.y, p.z, p.radius, p.mass, p.material};
+  };
+  if (hc) {
+    dem.set_permute_listener([hc](std::span<const std::int32_t> m) { hc->permute(m); });
+    hc->begin(view_of(dem), dem.drill_view());
+  }
+
+  std::unique_ptr<RunFileWriter> file;
+  if (!opt.output.empty()) {
+    file = std::make_unique<RunFileWriter>(opt.output);
+    file->write_meta(sc.doc.dump(2), opt.version,
+                     {{"timestep_s", dt},
+                      {"particles", static_cast<double>(dem.particles().size())},
+                      {"bed_top_z_m", bed_top},
+                      {"bed_surface_z_m", bed.surface_z},
+                      {"threads", opt.threads}});
+  }
+  const std::string ckpt_path =
+      !opt.checkpoint_path.empty()
+          ? opt.checkpoint_path
+          : (opt.output.empty() ? std::string("icedrill.checkpoint") : opt.output + ".checkpoint");
+
+  double t_end = sc.duration();
+  if (opt.stop_time >= 0) t_end = std::min(t_end, opt.stop_time);
+  const std::int64_t total_steps = static_cast<std::int64_t>(std::llround(t_end / dt));
+  const std::int64_t every_series =
+      std::max<std::int64_t>(1, std::llround(sc.output.series_interval / dt));
+  const std::int64_t every_snap =
+      sc.output.snapshot_interval > 0
+          ? std::max<std::int64_t>(1, std::llround(sc.output.snapshot_interval / dt))
+          : 0;
+  const std::int64_t ckpt_step = opt.checkpoint_at >= 0 ? std::llround(opt.checkpoint_at / dt) : -1;
+  const std::int64_t every_ckpt =
+      sc.output.checkpoint_interval > 0
+          ? std::max<std::int64_t>(1, std::llround(sc.output.checkpoint_interval / dt))
+          : 0;
+  const std::int64_t first = dem.step_count();
+  const std::size_t n = dem.particles().size();
+  sum.particles = n;
+  sum.heat = heat_on;
+  double rmax = 0.0;
+  for (double r : dem.particles().radius) rmax = std::max(rmax, r);
+
+  auto snapshot = [&] {
+    if (file) {
+      const DrillState ds = dem.drill_state();
+      file->add_snapshot(dem.time(), dem.particles(), ds.tip_z, ds.angle);
+    }
+  };
+  auto check_runaway = [&] {
+    const Particles& p = dem.particles();
+    double vmax2 = 0.0;
+    std::string bad;
+    for (std::size_t i = 0; i < n && bad.empty(); ++i) {
+      const double v2 = p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+      vmax2 = std::max(vmax2, v2);
+      const double rxy = std::hypot(p.x[i], p.y[i]);
+      if (!std::isfinite(v2) || !std::isfinite(p.x[i] + p.y[i] + p.z[i]))
+        bad = "particle " + std::to_string(p.id[i]) + " has a non-finite state";
+      else if (rxy > sc.bed.bucket_radius + 2 * rmax || p.z[i] < -2 * rmax ||
+               p.z[i] > bed_top + 1.0)
+        bad = "particle " + std::to_string(p.id[i]) +
+              " left the domain (r = " + std::to_string(rxy * 1e3) +
+              " mm, z = " + std::to_string(p.z[i] * 1e3) + " mm)";
+    }
+    if (bad.empty() && vmax2 > sc.solver.max_speed * sc.solver.max_speed)
+      bad = "runaway kinetic energy: a particle moves at " + std::to_string(std::sqrt(vmax2)) +
+            " m/s, above solver.max_speed_m_s = " + std::to_string(sc.solver.max_speed);
+    if (!bad.empty()) {
+      save_checkpoint(ckpt_path, sc, dem, rec, bed_top);
+      throw core::InternalError("the simulation stopped at t = " + std::to_string(dem.time()) +
+                                " s: " + bad + ", " + sc.source +
+                                ", reduce solver.timestep_s or check the materials; checkpoint "
+                                "written to " +
+                                ckpt_path);
+    }
+  };
+  auto sample = [&] {
+    const DrillState ds = dem.drill_state();
+    const StepTotals& tt = dem.totals();
+    const double k = rec.n > 0 ? 1.0 / static_cast<double>(rec.n) : 1.0;
+    Series& s = rec.series;
+    s.add("time", dem.time());
+    s.add("depth", bed_top - ds.tip_z);
+    s.add("tip_z", ds.tip_z);
+    s.add("angle", ds.angle);
+    s.add("force", rec.n > 0 ? rec.force_sum * k : tt.drill_force_z);
+    s.add("torque", rec.n > 0 ? rec.torque_sum * k : tt.drill_torque);
+    s.add("power", rec.n > 0 ? rec.power_sum * k : tt.drill_power);
+    s.add("work", dem.work());
+    s.add("kinetic_energy", dem.particles().kinetic_energy());
+    s.add("pair_contacts", static_cast<double>(tt.pair_contacts));
+    s.add("drill_contacts", static_cast<double>(tt.drill_contacts));
+    s.add("wall_contacts", static_cast<double>(tt.wall_contacts));
+    s.add("rebuilds", static_cast<double>(dem.rebuilds()));
+    rec.force_sum = rec.torque_sum = rec.power_sum = 0.0;
+    rec.n = 0;
+  };
+  if (first == 0) {
+    sample();
+    snapshot();
+  }
+  core::Progress bar("simulate", t_end, "s", opt.progress && core::Progress::stderr_is_terminal());
+  ThermalStepInput tin;
+  const auto loop0 = std::chrono::steady_clock::now();
+  for (std::int64_t k = first; k < total_steps; ++k) {
+    dem.step();
+    const StepTotals& tt = dem.totals();
+    rec.force_sum += tt.drill_force_z;
+    rec.torque_sum += tt.drill_torque;
+    rec.power_sum += tt.drill_power;
+    ++rec.n;
+    const std::int64_t s = dem.step_count();
+    if (hc && s % substeps == 0) {
+      dem.take_thermal(tin);
+      hc->advance(tin, view_of(dem), dem.drill_view());
+    }
+    if (s % every_series == 0 || s == total_steps) {
+      sample();
+      check_runaway();
+      if (bar.enabled()) {
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - loop0).count();
+        std::ostringstream extra;
+        extra.precision(3);
+        extra << static_cast<double>(s - first) / std::max(el, 1e-9) << " steps/s";
+        bar.update(dem.time(), extra.str());
+      }
+    }
+    if (every_snap > 0 && (s % every_snap == 0 || s == total_steps)) snapshot();
+    if (s == ckpt_step || (every_ckpt > 0 && s % every_ckpt == 0))
+      save_checkpoint(ckpt_path, sc, dem, rec, bed_top);
+  }
+  if (hc) {
+    dem.take_thermal(tin);
+    if (tin.dt > 0) hc->advance(tin, view_of(dem), dem.drill_view());
+    hc->finish(dem.time());
+  }
+  bar.finish();
+  sum.steps = dem.step_count() - first;
+  sum.simulated_time = dem.time();
+  sum.final_depth = bed_top - dem.drill_state().tip_z;
+  sum.work = dem.work();
+  sum.kinetic_energy = dem.particles().kinetic_energy();
+  sum.mean_coordination = 2.0 * static_cast<double>(dem.totals().pair_contacts) /
+                          static_cast<double>(std::max<std::size_t>(1, n));
+  sum.rebuilds = dem.rebuilds();
+  sum.bed_top = bed_top;
+  {
+    const auto& tq = rec.series.columns["torque"];
+    const auto& fz = rec.series.columns["force"];
+    const std::size_t m = tq.size(), k0 = m - std::max<std::size_t>(1, m / 10);
+    double a = 0, b = 0;
+    for (std::size_t k = k0; k < m; ++k) {
+      a += tq[k];
+      b += fz[k];
+    }
+    sum.mean_torque = a / static_cast<double>(m - k0);
+    sum.mean_force = b / static_cast<double>(m - k0);
+  }
+  if (file) {
+    file->write_series(rec.series);
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+    if (heat_model) heat_model->write_hdf5(file->file_id());
+#endif
+    file->commit(sc.output.xdmf);
+  }
+  sum.heat_summary = heat_summary;
+  sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // The rate counts the stepping loop only (not bed preparation), as in the benchmarks.
+  const double loop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop0).count();
+  sum.loop_time = loop_s;
+  return sum;
+}
+
+}  // namespace icedrill::engine
