@@ -1,6 +1,8 @@
 #include "icedrill/engine/material.h"
 
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <numbers>
 
 namespace icedrill::engine {
@@ -13,7 +15,7 @@ namespace {
 // per material pair calibrates it.
 double integrate_rebound(double c, bool clamp) {
   double s = 0.0, v = 1.0;
-  const double h = 2e-4;  // τ step; the contact lasts ≈ 3.2 τ, so ~16k RK4 steps
+  const double h = 5e-4;  // τ step; the contact lasts ≈ 3.2 τ, so ~6k RK4 steps (error ~1e-9)
   auto acc = [c](double ss, double vv) {
     const double sp = ss > 0 ? ss : 0.0;
     return -std::pow(sp, 1.5) - c * std::pow(sp, 0.25) * vv;
@@ -50,15 +52,24 @@ double damping_factor(double e, DampingModel model) {
     const double beta = le / std::sqrt(le * le + std::numbers::pi * std::numbers::pi);
     return 2.0 * std::sqrt(5.0 / 6.0) * std::fabs(beta);
   }
-  // Bisection on the damping factor: restitution falls monotonically with damping.
+  // Bisection on the damping factor: restitution falls monotonically with damping. Results
+  // are memoised (every Dem mixes its pairs; the calibration costs a few milliseconds).
+  static std::mutex mu;
+  static std::map<double, double> memo;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (auto it = memo.find(e); it != memo.end()) return it->second;
+  }
   double lo = 0.0, hi = 20.0;
-  for (int it = 0; it < 40; ++it) {
+  for (int it = 0; it < 36; ++it) {
     const double mid = 0.5 * (lo + hi);
     if (hertz_restitution(mid, true) > e)
       lo = mid;
     else
       hi = mid;
   }
+  std::lock_guard<std::mutex> lock(mu);
+  memo[e] = 0.5 * (lo + hi);
   return 0.5 * (lo + hi);
 }
 

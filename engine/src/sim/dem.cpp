@@ -510,9 +510,9 @@ void Dem::body_forces() {
       double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
       // Static wall contact with normal n (wall → particle) and overlap delta.
       auto wall = [&](double nx, double ny, double nz, double delta, double* sh) {
-        const double vrx = p_.vx[i] + ri * (wyi * nz - wzi * ny);
-        const double vry = p_.vy[i] + ri * (wzi * nx - wxi * nz);
-        const double vrz = p_.vz[i] + ri * (wxi * ny - wyi * nx);
+        const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny);
+        const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
+        const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
         hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, mi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
                              cf);
         fx += cf.fx;
@@ -613,9 +613,9 @@ void Dem::body_forces() {
         const double qy = -sa * hits[h].q.x + ca * hits[h].q.y + ay;
         // Drill surface velocity at q: ω = (0, 0, −om), feed along −z.
         const double vdx = om * (qy - ay), vdy = -om * (qx - ax), vdz = -feed;
-        const double vrx = p_.vx[i] + ri * (wyi * nz - wzi * ny) - vdx;
-        const double vry = p_.vy[i] + ri * (wzi * nx - wxi * nz) - vdy;
-        const double vrz = p_.vz[i] + ri * (wxi * ny - wyi * nx) - vdz;
+        const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny) - vdx;
+        const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz) - vdy;
+        const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx) - vdz;
         hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, mi, vrx, vry, vrz, wxi, wyi,
                              wzi + om, dt, &mesh_shear_[3 * us], cf);
         fx += cf.fx;
