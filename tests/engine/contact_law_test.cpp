@@ -12,7 +12,9 @@
 namespace icedrill::engine {
 namespace {
 
-Material soil() { return Material{3000.0, 4e7, 0.25, 0.8, 0.0, 0.25}; }
+Material soil() {
+  return Material{3000.0, 4e7, 0.25, 0.8, 0.0, 0.25};
+}
 
 DemSettings settings(double dt, double g = 0.0) {
   DemSettings s;

@@ -17,7 +17,9 @@ namespace {
 
 constexpr double kR = 0.001;
 
-Material soil() { return Material{3000.0, 4e7, 0.25, 0.8, 0.3, 0.5}; }
+Material soil() {
+  return Material{3000.0, 4e7, 0.25, 0.8, 0.3, 0.5};
+}
 
 // Force on one particle resting at `pos` with velocity `vel`, touching only `mesh` (static).
 Vec3 mesh_force(const TriangleMesh& mesh, Vec3 pos, Vec3 vel, std::int64_t* contacts) {
@@ -171,10 +173,12 @@ TEST(Auger, FlightIsRightHandedWithThePitch) {
       EXPECT_LE(v.z, g.length + 1e-12);
     }
   // A point on the flight's lower face at angle θ sits at z = bit + pitch θ / 2π.
-  const Vec3 probe = {0.01 * std::cos(1.0), 0.01 * std::sin(1.0),
-                      g.bit_height + g.pitch * (1.0 + 2 * std::numbers::pi) / (2 * std::numbers::pi)};
+  const Vec3 probe = {
+      0.01 * std::cos(1.0), 0.01 * std::sin(1.0),
+      g.bit_height + g.pitch * (1.0 + 2 * std::numbers::pi) / (2 * std::numbers::pi)};
   double best = 1e9;
-  for (const Triangle& t : m.triangles) best = std::min(best, norm(closest_point(t, probe).point - probe));
+  for (const Triangle& t : m.triangles)
+    best = std::min(best, norm(closest_point(t, probe).point - probe));
   EXPECT_LT(best, 2e-4);  // faceted at 10° per segment: chord error below 0.2 mm
 }
 
@@ -227,8 +231,8 @@ TEST(DrillMotion, TurningAugerDrivesParticleTangentially) {
   s.gravity = 0;
   Dem dem(p, soil(), soil(), DampingModel::kCalibrated, s, c, d);
   ASSERT_GE(dem.totals().drill_contacts, 1);
-  EXPECT_GT(dem.particles().fx[0], 0.0);   // pushed out radially
-  EXPECT_LT(dem.particles().fy[0], 0.0);   // dragged along −y
+  EXPECT_GT(dem.particles().fx[0], 0.0);      // pushed out radially
+  EXPECT_LT(dem.particles().fy[0], 0.0);      // dragged along −y
   EXPECT_GT(dem.totals().drill_torque, 0.0);  // the drill works against the particle
   EXPECT_GT(dem.totals().drill_power, 0.0);
 }

@@ -87,30 +87,34 @@ Particles insert_bed(const Scenario& sc) {
   std::vector<Cand> cand;
   for (std::size_t k = 0; k < sc.bed.zones.size(); ++k) {
     const BedZone& z = sc.bed.zones[k];
-    const double s = 2.0 * z.radius_max * 1.06;
+    // Loose body-centred layers (alternate layers shifted by half a spacing) with jitter:
+    // a plain cubic column would land as a metastable simple-cubic stack under friction.
+    const double s = 2.5 * z.radius_max;
     const double ri = zone_inner(sc, k);
     const double ro = std::min(z.outer_radius, sc.bed.bucket_radius - z.radius_max * 1.02);
     const int nxy = int(std::ceil(ro / s)) + 1;
-    std::vector<std::pair<double, double>> layer;
-    for (int a = -nxy; a <= nxy; ++a)
-      for (int b = -nxy; b <= nxy; ++b) {
-        const double x = a * s, y = b * s, r = std::hypot(x, y);
-        if (r >= ri && r < ro) layer.push_back({x, y});
-      }
-    if (layer.empty() && quota[k] > 0)
+    std::vector<std::pair<double, double>> layer[2];
+    for (int q = 0; q < 2; ++q)
+      for (int a = -nxy; a <= nxy; ++a)
+        for (int b = -nxy; b <= nxy; ++b) {
+          const double x = (a + 0.5 * q) * s, y = (b + 0.5 * q) * s, r = std::hypot(x, y);
+          if (r >= ri && r < ro) layer[q].push_back({x, y});
+        }
+    const std::size_t per = std::min(layer[0].size(), layer[1].size());
+    if (per == 0 && quota[k] > 0)
       throw core::InputError("bed.zones[" + std::to_string(k) + "] is too narrow for its particles",
                              sc.source, "widen the zone or use smaller particles");
     // Enough layers for the quota with room for the overlap rejections at zone borders.
-    const long long layers = layer.empty() ? 0 : quota[k] / (long long)layer.size() + 3;
+    const long long layers = per == 0 ? 0 : quota[k] * 5 / (4 * (long long)per) + 3;
     for (long long m = 0; m < layers; ++m)
-      for (const auto& [x, y] : layer)
-        cand.push_back({x + 0.02 * s * (rng.uniform() - 0.5), y + 0.02 * s * (rng.uniform() - 0.5),
-                        z.radius_max * 1.02 + s * static_cast<double>(m), k});
+      for (const auto& [x, y] : layer[m % 2])
+        cand.push_back({x + 0.2 * s * (rng.uniform() - 0.5), y + 0.2 * s * (rng.uniform() - 0.5),
+                        z.radius_max * 1.02 + 0.5 * s * static_cast<double>(m), k});
   }
   std::stable_sort(cand.begin(), cand.end(),
                    [](const Cand& a, const Cand& b) { return a.z < b.z; });
   // Accept in height order, rejecting overlaps (only possible across zone borders).
-  const double cell = 2.0 * rmax_all * 1.06;
+  const double cell = 2.0 * rmax_all * 1.001;
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> hash;
   auto key = [cell](double x, double y, double z) {
     const auto ix = static_cast<std::int64_t>(std::floor(x / cell)) + 4096;
@@ -142,6 +146,9 @@ Particles insert_bed(const Scenario& sc) {
     if (clash) continue;
     hash[key(c.x, c.y, c.z)].push_back(static_cast<std::int32_t>(p.size()));
     p.add(c.x, c.y, c.z, r, sc.soil.density);
+    const std::size_t i = p.size() - 1;
+    p.vx[i] = 0.05 * (rng.uniform() - 0.5);
+    p.vy[i] = 0.05 * (rng.uniform() - 0.5);
     ++got[c.zone];
   }
   for (std::size_t k = 0; k < quota.size(); ++k)

@@ -46,8 +46,8 @@ TriangleMesh make_auger(const AugerGeometry& g) {
   }
   for (int k = 0; k < g.teeth; ++k)
     radial_box(m, 2 * kPi * k / g.teeth, 0.25 * g.outer_radius,
-               std::sqrt(g.outer_radius * g.outer_radius - 0.25 * g.tooth_width * g.tooth_width), 0.5 * g.tooth_width,
-               0.0, zb + 1e-4);
+               std::sqrt(g.outer_radius * g.outer_radius - 0.25 * g.tooth_width * g.tooth_width),
+               0.5 * g.tooth_width, 0.0, zb + 1e-4);
   // Shaft: 5 mm slices (a fine axial resolution is not needed on a cylinder).
   const int nz = std::max(1, int(std::round((g.length - zt) / 0.005)));
   for (int k = 0; k < nz; ++k) {

@@ -1,0 +1,183 @@
+// The bed (insertion, settling, cache), the scenario parser's validation, and the driver's
+// checkpoint/restart, on small particle counts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "icedrill/core/error.h"
+#include "icedrill/engine/bed.h"
+#include "icedrill/engine/scenario.h"
+#include "icedrill/engine/simulation.h"
+#include "support/cli.h"
+
+namespace icedrill::engine {
+namespace {
+
+core::Json small_doc(const std::string& cache) {
+  core::Json d = core::Json::parse(R"({
+    "schema_version": 1,
+    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
+            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
+            "settle": {"max_time_s": 0.5}},
+    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
+              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
+    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
+                 "phases": [{"type": "drill", "duration_s": 0.01}]},
+    "output": {"series_interval_s": 0.001, "snapshot_interval_s": 0.005}
+  })");
+  d["bed"]["cache_dir"] = cache;
+  return d;
+}
+
+TEST(Bed, SettledBedKeepsEveryParticleAndComesToRest) {
+  const auto dir = icedrill::testing::temp_dir("bed-settle");
+  const Scenario sc = parse_scenario(small_doc(dir.string()), "small.json");
+  const auto counts = zone_counts(sc);
+  const PreparedBed bed = prepare_bed(sc, 1, false);
+  EXPECT_FALSE(bed.from_cache);
+  ASSERT_EQ(static_cast<long long>(bed.particles), counts[0]);
+  const Dem dem = make_dem(sc, bed.state, 1, DrillSettings{}, false);
+  const Particles& p = dem.particles();
+  ASSERT_EQ(p.size(), bed.particles);
+  // Every particle is inside the bucket, above the floor (to the overlap scale), at rest.
+  double ke = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_LT(std::hypot(p.x[i], p.y[i]) + p.radius[i], sc.bed.bucket_radius + 0.05 * p.radius[i]);
+    EXPECT_GT(p.z[i] - p.radius[i], -0.05 * p.radius[i]);
+    ke += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+  }
+  // "At rest": below the settling threshold per particle (1e-10 J ≈ 5 mm/s for 1 mm grains).
+  EXPECT_LT(ke / static_cast<double>(p.size()), sc.bed.settle_ke_per_particle);
+  // It fell and compacted: the surface is well below the loose insertion column's top, and
+  // above the depth the count was sized for (packing 0.56; the top layer's tops are higher).
+  double top0 = 0.0;
+  const Particles loose = insert_bed(sc);
+  for (std::size_t i = 0; i < loose.size(); ++i)
+    top0 = std::max(top0, loose.z[i] + loose.radius[i]);
+  EXPECT_LT(bed.surface_z, 0.8 * top0);
+  EXPECT_GT(bed.surface_z, sc.bed.depth);
+  // The second time it comes from the cache, bit for bit.
+  const PreparedBed again = prepare_bed(sc, 1, false);
+  EXPECT_TRUE(again.from_cache);
+  EXPECT_EQ(again.state, bed.state);
+  // A mechanical change means another bed; a thermal one does not.
+  core::Json d2 = small_doc(dir.string());
+  d2["materials"]["soil"]["friction"] = 0.5;
+  EXPECT_NE(bed_cache_key(parse_scenario(d2, "x")), bed_cache_key(sc));
+  core::Json d3 = small_doc(dir.string());
+  d3["materials"]["soil"]["thermal_conductivity"] = 10.0;
+  d3["protocol"]["rpm"] = 100;
+  EXPECT_EQ(bed_cache_key(parse_scenario(d3, "x")), bed_cache_key(sc));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Run, RestartContinuesBitIdentically) {
+  const auto dir = icedrill::testing::temp_dir("restart");
+  const Scenario sc = parse_scenario(small_doc(dir.string()), "small.json");
+  for (int threads : {1, 2}) {
+    RunOptions full;
+    full.threads = threads;
+    full.output = (dir / "full.h5").string();
+    full.checkpoint_at = 0.004;
+    full.checkpoint_path = (dir / "mid.ckpt").string();
+    const RunSummary a = run_simulation(sc, full);
+    RunOptions rest;
+    rest.threads = threads;
+    rest.output = (dir / "rest.h5").string();
+    rest.restart = full.checkpoint_path;
+    rest.checkpoint_at = 0.01;  // the final state of both, for a byte comparison
+    rest.checkpoint_path = (dir / "end_b.ckpt").string();
+    const RunSummary b = run_simulation(sc, rest);
+    EXPECT_GT(a.steps, b.steps);
+    EXPECT_EQ(a.simulated_time, b.simulated_time);
+    EXPECT_EQ(a.work, b.work);  // doubles compared exactly: bit-identical continuation
+    EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
+    EXPECT_EQ(a.mean_torque, b.mean_torque);
+    EXPECT_GT(a.work, 0.0);  // the drill did touch the bed
+  }
+  std::filesystem::remove_all(dir);
+}
+
+std::string parse_error(core::Json doc) {
+  try {
+    parse_scenario(doc, "s.json");
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, EveryErrorNamesKeyAndValue) {
+  const core::Json base = small_doc("/tmp/x");
+  auto with = [&](const std::string& path, const core::Json& v) {
+    core::Json d = base;
+    set_dotted(d, path, v);
+    return parse_error(d);
+  };
+  EXPECT_NE(with("materials.soil.friction", -1).find("materials.soil.friction = -1"),
+            std::string::npos);
+  EXPECT_NE(
+      with("materials.soil.shear_modulus", "soft").find("materials.soil.shear_modulus = \"soft\""),
+      std::string::npos);
+  EXPECT_NE(with("bed.zones", 3).find("bed.zones = 3"), std::string::npos);
+  EXPECT_NE(with("drill.geometry", "cone").find("drill.geometry = \"cone\""), std::string::npos);
+  EXPECT_NE(with("protocol.phases", core::Json::array({{{"type", "drill"}}}))
+                .find("exactly one of depth_mm and duration_s"),
+            std::string::npos);
+  EXPECT_NE(with("bed.colour", "red").find("unknown key bed.colour"), std::string::npos);
+  EXPECT_NE(with("schema_version", 7).find("schema_version"), std::string::npos);
+  const std::string dt = with("solver.timestep_s", 1e-4);
+  EXPECT_NE(dt.find("solver.timestep_s = 0.0001 is above the stable bound"), std::string::npos);
+  EXPECT_NE(dt.find("Rayleigh"), std::string::npos);
+  // The thermal keys and the heat/environment sections are accepted for the heat side.
+  core::Json ok = base;
+  set_dotted(ok, "materials.soil.thermal_conductivity", 50.5);
+  set_dotted(ok, "materials.drill.specific_heat", 544);
+  set_dotted(ok, "materials.soil.k_model", "constant");
+  set_dotted(ok, "heat.lanes", core::Json::array());
+  set_dotted(ok, "environment.preset", "lunar");
+  EXPECT_EQ(parse_error(ok), "");
+  EXPECT_EQ(parse_scenario(ok, "s.json").doc, ok);  // the whole document is kept
+}
+
+TEST(SimulateCli, DryRunJsonAndBadInput) {
+  const auto dir = icedrill::testing::temp_dir("simcli");
+  core::Json doc = small_doc((dir / "cache").string());
+  const auto file = dir / "s.json";
+  { std::ofstream(file) << doc.dump(); }
+  auto r = icedrill::testing::run_cli("simulate -s '" + file.string() + "' --dry-run --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const core::Json j = core::Json::parse(r.out);
+  EXPECT_GT(j["particles"].get<int>(), 10);
+  EXPECT_GT(j["steps"].get<int>(), 100);
+  EXPECT_GT(j["timestep_s"].get<double>(), 0.0);
+  EXPECT_TRUE(j.contains("estimated_wall_time_s"));
+  // A full (tiny) run with --json summary.
+  r = icedrill::testing::run_cli("simulate -s '" + file.string() + "' -o '" +
+                                 (dir / "run.h5").string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const core::Json s = core::Json::parse(r.out);
+  for (const char* k :
+       {"particles", "steps", "simulated_time_s", "wall_time_s", "particle_steps_per_s"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_TRUE(std::filesystem::exists(dir / "run.h5"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "run.xdmf"));
+  // Bad input: one error line, exit 2, no output file.
+  doc["materials"]["soil"]["restitution"] = 3;
+  { std::ofstream(file) << doc.dump(); }
+  r = icedrill::testing::run_cli("simulate -s '" + file.string() + "' -o '" +
+                                 (dir / "bad.h5").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("icedrill: error: materials.soil.restitution = 3"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.h5"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace icedrill::engine
