@@ -11,6 +11,7 @@
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/engine/bed.h"
+#include "icedrill/engine/liggghts_export.h"
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
 
@@ -22,7 +23,7 @@ namespace {
 constexpr double kEstimatedRatePerThread = 8e6;
 
 struct SimulateArgs {
-  std::string scenario, output, restart;
+  std::string scenario, output, restart, export_dir;
   int threads = 1;
   bool dry_run = false, json = false, no_cache = false;
   double stop_time = -1.0;
@@ -37,6 +38,15 @@ void run(const SimulateArgs& a) {
   const double t_end = a.stop_time >= 0 ? std::min(a.stop_time, sc.duration()) : sc.duration();
   const double dt = sc.dt();
   const auto steps = static_cast<long long>(std::llround(t_end / dt));
+  if (!a.export_dir.empty()) {
+    const auto e = engine::export_liggghts(sc, a.export_dir, a.threads);
+    if (a.json)
+      print_json({{"particles", e.particles}, {"bed_top_m", e.bed_top}, {"dir", a.export_dir}});
+    else
+      std::printf("wrote %s/{bed.data,auger.stl,case.vars}: %zu particles\n", a.export_dir.c_str(),
+                  e.particles);
+    return;
+  }
   if (a.dry_run) {
     const auto zc = engine::zone_counts(sc);
     const long long n = std::accumulate(zc.begin(), zc.end(), 0LL);
@@ -100,6 +110,8 @@ void setup(CLI::App& root) {
   c->add_flag("--json", args->json, "print a JSON summary on stdout");
   c->add_option("--restart", args->restart, "continue from a checkpoint of the same scenario");
   c->add_option("--stop-time", args->stop_time, "end early at this simulated time [s]");
+  c->add_option("--export-liggghts", args->export_dir,
+                 "write the settled bed, drill and constants for LIGGGHTS into DIR and stop");
   c->add_flag("--no-bed-cache", args->no_cache, "settle the bed anew and do not store it");
   set_examples(*c,
                "  icedrill simulate --scenario examples/drilling/small.json -o run.h5 --threads 2\n"

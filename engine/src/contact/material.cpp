@@ -83,6 +83,8 @@ PairConstants mix(const Material& a, const Material& b, double friction, double 
   p.friction = friction;
   p.rolling = rolling;
   p.damping = damping_factor(restitution, model);
+  p.damp_n = p.damping * std::sqrt(2.0 * p.e_star);
+  p.damp_t = p.damping * std::sqrt(8.0 * p.g_star);
   p.clamp_tensile = model == DampingModel::kCalibrated;
   return p;
 }

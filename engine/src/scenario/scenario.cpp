@@ -182,7 +182,7 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   // --- bed
   const Section bed = root.child("bed");
   bed.known({"bucket_diameter_mm", "depth_mm", "packing_fraction", "particles", "seed", "zones",
-             "settle", "cache", "cache_dir", "freeze"});
+             "settle", "cache", "cache_dir", "freeze", "start_at_rest"});
   sc.bed.bucket_radius = 0.5 * kMm * bed.number("bucket_diameter_mm", 45.0, 1.0, 2000.0);
   sc.bed.depth = kMm * bed.number("depth_mm", 90.0, 1.0, 2000.0);
   sc.bed.packing_fraction = bed.number("packing_fraction", 0.56, 0.2, 0.74);
@@ -233,6 +233,7 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   sc.bed.settle_max_time = settle.number("max_time_s", 2.0, 0.001, 100.0);
   sc.bed.relax_time = settle.number("relax_time_s", 0.02, 0.0, 10.0);
   sc.bed.cache = bed.boolean("cache", true);
+  sc.bed.start_at_rest = bed.boolean("start_at_rest", false);
   sc.bed.cache_dir = bed.text("cache_dir", ".icedrill-cache");
   const Section fr = bed.child("freeze");
   fr.known({"enabled", "radius_mm", "below_mm"});

@@ -133,6 +133,15 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
   compute_forces();
 }
 
+void Dem::reset_at_rest() {
+  for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz}) std::fill(v->begin(), v->end(), 0.0);
+  for (auto* v : {&nb_shear_, &wall_shear_, &floor_shear_, &mesh_shear_})
+    std::fill(v->begin(), v->end(), 0.0);
+  std::fill(mesh_tri_.begin(), mesh_tri_.end(), -1);
+  build_lists();
+  compute_forces();
+}
+
 bool Dem::needs_rebuild() const {
   const double lim2 = 0.25 * s_.skin * s_.skin;
   const std::size_t n = p_.size();
@@ -411,7 +420,7 @@ void Dem::pair_forces() {
         const double r2 = dx * dx + dy * dy + dz * dz;
         double* sh = shear + 3 * std::size_t(k);
         if (r2 >= rs * rs) {
-          sh[0] = sh[1] = sh[2] = 0.0;
+          if (sh[0] != 0.0 || sh[1] != 0.0 || sh[2] != 0.0) sh[0] = sh[1] = sh[2] = 0.0;
           continue;
         }
         const double dist = std::sqrt(r2);
@@ -528,9 +537,11 @@ void Dem::body_forces() {
       };
       if (c_.cylinder) {
         double* sh = &wall_shear_[3 * i];
-        const double rxy = std::sqrt(xi * xi + yi * yi);
+        const double rin = c_.radius - ri;
+        const double rxy2 = xi * xi + yi * yi;
+        const double rxy = rxy2 > rin * rin ? std::sqrt(rxy2) : 0.0;
         const double delta = ri - (c_.radius - rxy);
-        if (delta > 0.0 && rxy > 0.0) {
+        if (rxy > 0.0 && delta > 0.0) {
           wall(-xi / rxy, -yi / rxy, 0.0, delta, sh);
           if constexpr (kHeat) wall_adt_[i] += cf.a * dt;
         } else if (nonzero3(sh)) {

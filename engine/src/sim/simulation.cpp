@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -206,6 +207,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
 #endif
   }
   Dem dem = make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on);
+  if (sc.bed.start_at_rest) dem.reset_at_rest();
   const std::vector<std::uint8_t> mask = far_field_mask(sc, dem.particles(), bed_top);
   if (sc.bed.freeze) dem.set_frozen(mask);
   for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
@@ -323,6 +325,12 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   core::Progress bar("simulate", t_end, "s", opt.progress && core::Progress::stderr_is_terminal());
   ThermalStepInput tin;
   const auto loop0 = std::chrono::steady_clock::now();
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  const double cpu0 = cpu_now();
   for (std::int64_t k = first; k < total_steps; ++k) {
     dem.step();
     const StepTotals& tt = dem.totals();
@@ -391,6 +399,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const double loop_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop0).count();
   sum.loop_time = loop_s;
+  sum.loop_cpu_time = cpu_now() - cpu0;
   return sum;
 }
 

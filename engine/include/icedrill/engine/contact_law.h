@@ -4,7 +4,7 @@
 //
 // Model (the LIGGGHTS 3.8 `hertz tangential history rolling_friction cdt` family):
 //   kn = 4/3 E* sqrt(R* δ), Fn = kn δ − γn vn,  γn = d sqrt(2 E* sqrt(R* δ) m*)
-//   kt = 8 G* sqrt(R* δ),   ξ += vt dt (rotated into the tangent plane each step),
+//   kt = 8 G* sqrt(R* δ),   ξ += vt dt (projected onto the tangent plane each step),
 //   Ft = −kt ξ − γt vt,     γt = d sqrt(kt m*),  |kt ξ| ≤ μ|Fn| (ξ rescaled when sliding)
 //   Mr = −μr (kn δ) R* ω_rel/|ω_rel| with its twisting part removed  (CDT rolling model)
 // d = 2 sqrt(5/6)|β| (see material.h for how β follows from the restitution and how
@@ -39,13 +39,15 @@ inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double 
                           double wrx, double wry, double wrz, double dt, double* shear,
                           ContactForce& out) {
   const double sq = std::sqrt(r_eff * delta);
+  const double q = std::sqrt(sq);  // (R* δ)^(1/4): both damping coefficients scale with it
+  const double sm = std::sqrt(m_eff);
   const double kn = (4.0 / 3.0) * pc.e_star * sq;
   const double kt = 8.0 * pc.g_star * sq;
   const double vn = vrx * nx + vry * ny + vrz * nz;
   const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
 
   const double fn_el = kn * delta;
-  const double gn = pc.damping * std::sqrt(2.0 * pc.e_star * sq * m_eff);
+  const double gn = pc.damp_n * sm * q;  // d sqrt(2 E* sqrt(R*δ) m*)
   double fn_d = -gn * vn;
   double fn = fn_el + fn_d;
   if (pc.clamp_tensile && fn < 0.0) {
@@ -53,48 +55,35 @@ inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double 
     fn_d = -fn_el;
   }
 
-  // Keep ξ in the current tangent plane with its length (the contact frame turns).
-  double sx = shear[0], sy = shear[1], sz = shear[2];
-  const double sn = sx * nx + sy * ny + sz * nz;
-  if (sn != 0.0) {
-    const double old2 = sx * sx + sy * sy + sz * sz;
-    sx -= sn * nx;
-    sy -= sn * ny;
-    sz -= sn * nz;
-    const double new2 = sx * sx + sy * sy + sz * sz;
-    if (new2 > 0.0) {
-      const double s = std::sqrt(old2 / new2);
-      sx *= s;
-      sy *= s;
-      sz *= s;
-    }
-  }
-  sx += vtx * dt;
-  sy += vty * dt;
-  sz += vtz * dt;
+  // Keep ξ in the current tangent plane (the contact frame turns): remove its normal part,
+  // as LIGGGHTS and LAMMPS do.
+  const double sn = shear[0] * nx + shear[1] * ny + shear[2] * nz;
+  const double sx = shear[0] - sn * nx + vtx * dt;
+  const double sy = shear[1] - sn * ny + vty * dt;
+  const double sz = shear[2] - sn * nz + vtz * dt;
 
   double ftx = -kt * sx, fty = -kt * sy, ftz = -kt * sz;
   const double fs2 = ftx * ftx + fty * fty + ftz * ftz;
   const double fmax = pc.friction * std::fabs(fn);
-  const double gt = pc.damping * std::sqrt(kt * m_eff);
+  const double gt = pc.damp_t * sm * q;  // d sqrt(kt m*)
   bool sliding = false;
   if (fs2 > fmax * fmax) {
     const double ratio = fmax / std::sqrt(fs2);
-    sx *= ratio;
-    sy *= ratio;
-    sz *= ratio;
+    shear[0] = sx * ratio;
+    shear[1] = sy * ratio;
+    shear[2] = sz * ratio;
     ftx *= ratio;
     fty *= ratio;
     ftz *= ratio;
     sliding = true;
   } else {
+    shear[0] = sx;
+    shear[1] = sy;
+    shear[2] = sz;
     ftx -= gt * vtx;
     fty -= gt * vty;
     ftz -= gt * vtz;
   }
-  shear[0] = sx;
-  shear[1] = sy;
-  shear[2] = sz;
 
   out.fx = fn * nx + ftx;
   out.fy = fn * ny + fty;

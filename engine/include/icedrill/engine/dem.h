@@ -90,6 +90,9 @@ class Dem {
     step_ = 0;
     work_ = 0.0;
   }
+  // Stops every particle and forgets all contact history (tangential springs), then
+  // recomputes the forces: a settled bed as a peer code reads it from a data file.
+  void reset_at_rest();
   // Freezes (1) or frees (0) particles; the neighbour list is rebuilt.
   void set_frozen(std::span<const std::uint8_t> frozen);
 
