@@ -92,14 +92,5 @@ void write_heat_hdf5(std::int64_t file, const SeriesStore& series,
   H5Gclose(heat);
 }
 
-void write_heat_snapshot(std::int64_t group, const LaneField& temperature,
-                         const std::vector<std::string>& fields) {
-  const hsize_t n = hsize_t(temperature.rows());
-  for (std::size_t l = 0; l < fields.size(); ++l) {
-    std::vector<double> v(n);
-    for (hsize_t i = 0; i < n; ++i) v[i] = temperature(Eigen::Index(i), Eigen::Index(l)) - 273.15;
-    write_array(group, fields[l], v, {n});
-  }
-}
 
 }  // namespace icedrill::engine::heat

@@ -18,8 +18,6 @@ namespace icedrill::engine::heat {
 // Defined in heat_hdf5.cpp.
 void write_heat_hdf5(std::int64_t file, const SeriesStore& series,
                      const std::vector<LaneResult>& results);
-void write_heat_snapshot(std::int64_t group, const LaneField& temperature,
-                         const std::vector<std::string>& fields);
 
 namespace {
 
@@ -334,9 +332,6 @@ class HeatModelImpl final : public HeatModel {
       f.push_back(s);
     }
     return f;
-  }
-  void write_snapshot(std::int64_t group_id) const override {
-    write_heat_snapshot(group_id, st_.temperature, snapshot_fields());
   }
 
  private:

@@ -124,7 +124,9 @@ void RunFileWriter::write_meta(const std::string& scenario_json, const std::stri
   H5Gclose(g);
 }
 
-void RunFileWriter::add_snapshot(double t, const Particles& p, double tip_z, double angle) {
+void RunFileWriter::add_snapshot(
+    double t, const Particles& p, double tip_z, double angle,
+    const std::vector<std::pair<std::string, std::vector<double>>>& fields) {
   const std::size_t n = p.size();
   particles_ = n;
   std::vector<std::size_t> order(n);
@@ -151,6 +153,13 @@ void RunFileWriter::add_snapshot(double t, const Particles& p, double tip_z, dou
   write_doubles(g, "velocity", vel.data(), n, 3);
   write_doubles(g, "radius", rad.data(), n, 1);
   write_ints(g, "frozen", frozen.data(), n);
+  fields_.clear();
+  for (const auto& [field, values] : fields) {
+    std::vector<double> v(n);
+    for (std::size_t k = 0; k < n; ++k) v[k] = values[order[k]];
+    write_doubles(g, field, v.data(), n, 1);
+    fields_.push_back(field);
+  }
   H5Gclose(g);
   times_.push_back(t);
 }
@@ -173,11 +182,12 @@ void RunFileWriter::commit(bool xdmf) {
     const std::filesystem::path p(path_);
     std::filesystem::path x = p;
     x.replace_extension(".xdmf");
-    core::write_file_atomic(x, make_xdmf(p.filename().string(), times_, particles_));
+    core::write_file_atomic(x, make_xdmf(p.filename().string(), times_, particles_, fields_));
   }
 }
 
-std::string make_xdmf(const std::string& h5, const std::vector<double>& times, std::size_t n) {
+std::string make_xdmf(const std::string& h5, const std::vector<double>& times, std::size_t n,
+                      const std::vector<std::string>& fields) {
   std::ostringstream o;
   o.precision(12);
   o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
@@ -201,8 +211,13 @@ std::string make_xdmf(const std::string& h5, const std::vector<double>& times, s
       << "     <DataItem Dimensions=\"" << n
       << " 3\" NumberType=\"Float\" Precision=\"8\" "
          "Format=\"HDF\">"
-      << h5 << ":" << g << "/velocity</DataItem>\n    </Attribute>\n"
-      << "   </Grid>\n";
+      << h5 << ":" << g << "/velocity</DataItem>\n    </Attribute>\n";
+    for (const std::string& f : fields)
+      o << "    <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+        << "     <DataItem Dimensions=\"" << n
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << g << "/" << f
+        << "</DataItem>\n    </Attribute>\n";
+    o << "   </Grid>\n";
   }
   o << "  </Grid>\n </Domain>\n</Xdmf>\n";
   return o.str();

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -44,7 +44,7 @@ core::Json RunSummary::to_json() const {
       {"bed_top_mm", bed_top * 1e3},
       {"frozen_particles", frozen},
       {"heat", heat}};
-  if (!heat_summary.is_null()) j["heat_results"] = heat_summary;
+  if (!heat_summary.is_null()) j["lanes"] = heat_summary;  // issue 5: one entry per lane
   return j;
 }
 
@@ -266,7 +266,21 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   auto snapshot = [&] {
     if (file) {
       const DrillState ds = dem.drill_state();
-      file->add_snapshot(dem.time(), dem.particles(), ds.tip_z, ds.angle);
+      std::vector<std::pair<std::string, std::vector<double>>> fields;
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+      // Per-lane particle temperatures (°C) for ParaView, in the particles' current order.
+      if (heat_model) {
+        const auto names = heat_model->snapshot_fields();
+        const auto& temp = heat_model->particle_temperatures();
+        for (std::size_t l = 0; l < names.size(); ++l) {
+          std::vector<double> c(static_cast<std::size_t>(temp.rows()));
+          for (std::size_t i = 0; i < c.size(); ++i)
+            c[i] = temp(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(l)) - 273.15;
+          fields.emplace_back(names[l], std::move(c));
+        }
+      }
+#endif
+      file->add_snapshot(dem.time(), dem.particles(), ds.tip_z, ds.angle, fields);
     }
   };
   auto check_runaway = [&] {
@@ -393,6 +407,12 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
 #endif
     file->commit(sc.output.xdmf);
   }
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+  if (heat_model) {
+    heat_summary = core::Json::array();
+    for (const auto& r : heat_model->results()) heat_summary.push_back(r.to_json());
+  }
+#endif
   sum.heat_summary = heat_summary;
   sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   // The rate counts the stepping loop only (not bed preparation), as in the benchmarks.

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "icedrill/engine/particles.h"
@@ -33,8 +34,11 @@ class RunFileWriter {
 
   void write_meta(const std::string& scenario_json, const std::string& version,
                   const std::map<std::string, double>& numbers);
-  // Writes the particles (in original-id order) as snapshot number `index`.
-  void add_snapshot(double t, const Particles& p, double tip_z, double angle);
+  // Writes the particles (in original-id order) as snapshot number `index`. `fields`: extra
+  // per-particle scalars in the particles' current order (the heat side's lane
+  // temperatures), written beside them and listed in the XDMF.
+  void add_snapshot(double t, const Particles& p, double tip_z, double angle,
+                    const std::vector<std::pair<std::string, std::vector<double>>>& fields = {});
   void write_series(const Series& s);
   // The open HDF5 file id (hid_t) for writers of other groups (the heat side).
   std::int64_t file_id() const;
@@ -46,11 +50,12 @@ class RunFileWriter {
   std::int64_t file_ = -1;
   std::size_t particles_ = 0;
   std::vector<double> times_;
+  std::vector<std::string> fields_;
   bool committed_ = false;
 };
 
 // XDMF text for the snapshots of `h5_name` (a file name relative to the XDMF file).
 std::string make_xdmf(const std::string& h5_name, const std::vector<double>& times,
-                      std::size_t particles);
+                      std::size_t particles, const std::vector<std::string>& fields = {});
 
 }  // namespace icedrill::engine

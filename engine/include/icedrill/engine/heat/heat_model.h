@@ -77,9 +77,8 @@ class HeatModel : public ThermalCoupling {
   virtual const LaneField& ice_mass() const = 0;  // kg per particle (zeros without ice)
   // Writes /heat (per-lane series, ledger, settings) into an open HDF5 file (hid_t value).
   virtual void write_hdf5(std::int64_t file_id) const = 0;
-  // Writes the per-lane particle temperatures of one snapshot (°C, one dataset per lane,
-  // named as snapshot_fields() says) into an open HDF5 group (hid_t value), for XDMF.
-  virtual void write_snapshot(std::int64_t group_id) const = 0;
+  // Names of the per-lane particle-temperature fields in snapshots ("temperature_c_<lane>");
+  // the driver writes particle_temperatures() under them (°C) and lists them in the XDMF.
   virtual std::vector<std::string> snapshot_fields() const = 0;
 };
 

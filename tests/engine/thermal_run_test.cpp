@@ -1,0 +1,105 @@
+// The heat side driven by the real mechanics (run_simulation on a tiny bed): sub-cycled
+// thermal steps against a thermal step every mechanical step, lanes against separate runs,
+// the ledger, and the per-lane results the CLI prints.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "icedrill/engine/scenario.h"
+#include "icedrill/engine/simulation.h"
+#include "support/cli.h"
+
+namespace icedrill::engine {
+namespace {
+
+// A tiny drilling run (≈ 100 spheres, 0.02 s) made thermally fast: low heat capacities and a
+// large drill–particle temperature difference, so that temperatures move by kelvins.
+core::Json hot_doc(const std::string& cache) {
+  core::Json d = core::Json::parse(R"({
+    "schema_version": 1,
+    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
+            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
+            "settle": {"max_time_s": 0.5}},
+    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 5,
+                           "initial_temperature_c": -180},
+                  "drill": {"thermal_conductivity": 50, "specific_heat": 5,
+                            "initial_temperature_c": 20}},
+    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
+              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
+    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
+                 "phases": [{"type": "drill", "duration_s": 0.02}]},
+    "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
+             "contact_conduction": {"area_correction": false},
+             "drill_conduction": {"area_correction": false}},
+    "output": {"series_interval_s": 0.001}
+  })");
+  d["bed"]["cache_dir"] = cache;
+  return d;
+}
+
+RunSummary run(const core::Json& doc) {
+  RunOptions opt;
+  return run_simulation(parse_scenario(doc, "hot.json"), opt);
+}
+
+const core::Json& lane(const RunSummary& s, int l) {
+  return s.heat_summary.at(l);
+}
+
+// Sub-cycling (one thermal step per 0.5 ms, tens of mechanical steps) against a thermal step
+// every mechanical step: the bit and the sample agree within 0.1 K while the particles warm by
+// tens of kelvins.
+TEST(ThermalRun, SubCyclingAgreesWithEveryStep) {
+  const auto dir = icedrill::testing::temp_dir("heat-subcycle");
+  core::Json every = hot_doc(dir.string());
+  every["heat"]["thermal_dt_s"] = 0.0;
+  core::Json sub = hot_doc(dir.string());
+  sub["heat"]["thermal_dt_s"] = 0.0005;
+  const RunSummary a = run(every), b = run(sub);
+  ASSERT_TRUE(a.heat);
+  const auto& la = lane(a, 0);
+  const auto& lb = lane(b, 0);
+  const double warmed = la["ledger"]["stored_particles_j"].get<double>();
+  ASSERT_GT(warmed, 0.0);
+  EXPECT_NEAR(la["bit_element_c"].get<double>(), lb["bit_element_c"].get<double>(), 0.1);
+  // The hottest particle rose by kelvins (the comparison is not of unchanged values).
+  EXPECT_GT(la["sample_peak_temperature_c"].get<double>(), -180.0 + 5.0);
+  EXPECT_NEAR(la["sample_peak_temperature_c"].get<double>(),
+              lb["sample_peak_temperature_c"].get<double>(), 0.1);
+  for (std::size_t e = 0; e < la["drill_elements_c"].size(); ++e)
+    EXPECT_NEAR(la["drill_elements_c"][e].get<double>(), lb["drill_elements_c"][e].get<double>(),
+                0.1);
+  EXPECT_LT(la["energy_balance_relative_error"].get<double>(), 1e-9);
+  EXPECT_LT(lb["energy_balance_relative_error"].get<double>(), 1e-9);
+  std::filesystem::remove_all(dir);
+}
+
+// Two lanes in one run equal two separate runs with each lane's settings.
+TEST(ThermalRun, LanesEqualSeparateRuns) {
+  const auto dir = icedrill::testing::temp_dir("heat-lanes");
+  core::Json both = hot_doc(dir.string());
+  both["heat"]["lanes"] = core::Json::array(
+      {{{"name", "centre"}, {"set", core::Json::object()}},
+       {{"name", "kp_low"}, {"set", {{"materials.soil.thermal_conductivity", 1.0}}}}});
+  const RunSummary ab = run(both);
+  ASSERT_EQ(ab.heat_summary.size(), 2u);
+  core::Json one = hot_doc(dir.string());
+  const RunSummary a = run(one);
+  one["materials"]["soil"]["thermal_conductivity"] = 1.0;
+  const RunSummary b = run(one);
+  for (const char* key : {"bit_element_c", "sample_peak_temperature_c", "frictional_heat_j"}) {
+    EXPECT_NEAR(lane(ab, 0)[key].get<double>(), lane(a, 0)[key].get<double>(), 1e-9) << key;
+    EXPECT_NEAR(lane(ab, 1)[key].get<double>(), lane(b, 0)[key].get<double>(), 1e-9) << key;
+  }
+  EXPECT_GT(std::abs(lane(ab, 0)["bit_element_c"].get<double>() -
+                     lane(ab, 1)["bit_element_c"].get<double>()),
+            1e-3);
+  EXPECT_EQ(lane(ab, 1)["name"], "kp_low");
+  // The drive work is the mechanics' own, the same for every lane.
+  EXPECT_NEAR(lane(ab, 0)["drive_work_j"].get<double>(), ab.work, 1e-6 * ab.work);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace icedrill::engine

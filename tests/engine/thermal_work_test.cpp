@@ -1,0 +1,106 @@
+// Frictional heat against the mechanics (issue 5): the heat booked from the dissipated energy
+// the contact law reports equals the drill's mechanical work minus the change of the
+// particles' kinetic and potential energy, each computed independently — the work from the
+// drive (torque·ω + force·feed, integrated by the mechanics), the kinetic energy from the
+// particles' velocities, the heat from the heat model's own ledger.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "icedrill/engine/auger.h"
+#include "icedrill/engine/dem.h"
+#include "icedrill/engine/heat/heat_model.h"
+
+namespace icedrill::engine {
+namespace {
+
+TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
+  const Material soil{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
+  const Material steel{7850.0, 8e10, 0.25, 0.5, 0.1, 0.3};
+  AugerGeometry g;
+  g.length = 0.05;
+  DrillSettings d;
+  d.enabled = true;
+  d.mesh = make_auger(g);
+  d.outer_radius = g.outer_radius;
+  d.shaft_radius = g.shaft_radius;
+  d.length = g.length;
+  d.elements = 10;
+  const double w = 200.0 * 2 * std::numbers::pi / 60.0;
+  d.motion = DrillMotion(0.0, {{MotionPhase::Kind::kDwell, 10.0, w, 0.0}});
+  // A ring of grains pressed against the shaft between two flight turns, at rest, in zero
+  // gravity and without a container: the drill drags and flings them, they collide, and all
+  // the energy the drill puts in ends as kinetic energy or as contact dissipation.
+  const double r = 1e-3, z = g.bit_height + 0.75 * g.pitch;
+  Particles p;
+  const int n = 22;
+  for (int k = 0; k < n; ++k) {
+    const double phi = 2 * std::numbers::pi * k / n, rr = g.shaft_radius + r - 2e-5;
+    p.add(rr * std::cos(phi), rr * std::sin(phi), z, r, soil.density);
+  }
+  ContainerSettings c;
+  c.cylinder = c.floor = false;
+  DemSettings s;
+  s.dt = 0.02 * rayleigh_time(r, soil);
+  s.gravity = 0.0;  // no potential energy to track
+  s.accumulate_heat = true;
+  Dem dem(p, soil, steel, DampingModel::kCalibrated, s, c, d);
+
+  heat::MechanicalContext ctx;
+  ctx.soil_youngs_sim = soil.youngs();
+  ctx.soil_poisson = soil.poisson;
+  ctx.drill_youngs = steel.youngs();
+  ctx.drill_poisson = steel.poisson;
+  ctx.mechanical_dt = s.dt;
+  ctx.drill = dem.drill_view();
+  ctx.bed_top_z = 1.0;
+  ctx.bucket_radius = 0.05;
+  ctx.radius = dem.particles().radius;
+  ctx.mass = dem.particles().mass;
+  core::Json sc;
+  sc["heat"]["terms"] = {"friction"};
+  sc["heat"]["friction"] = {{"particle_particle", true}};
+  auto model = heat::make_heat_model(sc, "test", ctx);
+  auto view = [&] {
+    const Particles& q = dem.particles();
+    return ParticleView{q.x, q.y, q.z, q.radius, q.mass, q.material};
+  };
+  dem.set_permute_listener([&](std::span<const std::int32_t> m) { model->permute(m); });
+  model->begin(view(), dem.drill_view());
+  const double ke0 = dem.particles().kinetic_energy();
+  ThermalStepInput in;
+  bool touched = false;
+  int k = 0;
+  for (; k < 400000; ++k) {
+    dem.step();
+    const auto& t = dem.totals();
+    if (t.drill_contacts + t.pair_contacts > 0) touched = true;
+    if ((k + 1) % 50 == 0) {
+      dem.take_thermal(in);
+      model->advance(in, view(), dem.drill_view());
+      if (touched && t.drill_contacts + t.pair_contacts == 0) break;
+    }
+  }
+  dem.take_thermal(in);
+  if (in.dt > 0) model->advance(in, view(), dem.drill_view());
+  model->finish(dem.time());
+  ASSERT_TRUE(touched);
+  // All contacts are open again: no elastic energy is left in springs.
+  ASSERT_EQ(dem.totals().drill_contacts + dem.totals().pair_contacts, 0) << k;
+  const auto res = model->results()[0];
+  const double gained = dem.particles().kinetic_energy() - ke0;
+  ASSERT_GT(res.drive_work_j, 0.0);
+  ASSERT_GT(res.frictional_heat_j, 0.05 * res.drive_work_j);  // a real share was dissipated
+  // Velocity Verlet's energy error over the impacts is O(dt²) per contact; 1 % of the work
+  // (as in the mechanics' own pair-energy test) bounds it.
+  EXPECT_NEAR(res.frictional_heat_j, res.drive_work_j - gained, 0.01 * res.drive_work_j);
+  // The heat side's ledger is consistent with what it booked.
+  EXPECT_NEAR(res.stored_particles_j + res.stored_drill_j, res.frictional_heat_j,
+              1e-9 * res.frictional_heat_j);
+  // And the drive work it recorded is the mechanics' own work integral.
+  EXPECT_NEAR(res.drive_work_j, dem.work(), 1e-6 * dem.work());
+}
+
+}  // namespace
+}  // namespace icedrill::engine
