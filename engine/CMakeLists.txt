@@ -13,3 +13,8 @@ else()
   target_include_directories(icedrill_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(icedrill_engine PUBLIC icedrill_core Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE HDF5::HDF5 PRIVATE icedrill_options)
 endif()
+if(NOT _type STREQUAL "INTERFACE_LIBRARY")
+  # The contact loop calls sqrt many times per contact; without errno semantics it is one
+  # instruction (no library fallback branch). The engine never reads errno.
+  target_compile_options(icedrill_engine PRIVATE -fno-math-errno)
+endif()

@@ -133,6 +133,20 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
   compute_forces();
 }
 
+void Dem::precompute_pairs() {
+  // Per-entry constants of the pair (radii and masses never change): R* and sqrt(m*).
+  const std::size_t n = p_.size();
+  nb_reff_.resize(nb_j_.size());
+  nb_sqm_.resize(nb_j_.size());
+  for (std::size_t i = 0; i + 1 < nb_start_.size() && i < n; ++i)
+    for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(nb_j_[k]);
+      const double ri = p_.radius[i], rj = p_.radius[j], mi = p_.mass[i], mj = p_.mass[j];
+      nb_reff_[k] = ri * rj / (ri + rj);
+      nb_sqm_[k] = std::sqrt(mi * mj / (mi + mj));
+    }
+}
+
 void Dem::reset_at_rest() {
   for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz}) std::fill(v->begin(), v->end(), 0.0);
   for (auto* v : {&nb_shear_, &wall_shear_, &floor_shear_, &mesh_shear_})
@@ -353,6 +367,7 @@ void Dem::build_lists() {
   nb_j_ = std::move(nbj);
   nb_shear_ = std::move(shear);
   nb_heat_ = std::move(heat);
+  precompute_pairs();
   const std::size_t T = static_cast<std::size_t>(s_.threads);
   if (T > 1) tbuf_.assign((T - 1) * 6 * n, 0.0);
   tsum_.assign(T, StepTotals{});
@@ -366,12 +381,14 @@ void Dem::pair_forces() {
   const double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
   const double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
   const double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
-  const double *rad = p_.radius.data(), *mass = p_.mass.data();
+  const double* rad = p_.radius.data();
   const std::int32_t* start = nb_start_.data();
   const std::int32_t* nbj = nb_j_.data();
   double* shear = nb_shear_.data();
   double* heat = kHeat ? nb_heat_.data() : nullptr;
   const PairConstants pc = pp_;
+  const double* reff = nb_reff_.data();
+  const double* sqm = nb_sqm_.data();
   const std::int64_t total = start[n];
 #pragma omp parallel num_threads(T)
   {
@@ -409,7 +426,7 @@ void Dem::pair_forces() {
     for (std::size_t i = i0; i < i1; ++i) {
       const std::int32_t kb = start[i], ke = start[i + 1];
       if (kb == ke) continue;
-      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i], mi = mass[i];
+      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
       const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
       const double wxi = wx[i], wyi = wy[i], wzi = wz[i];
       double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
@@ -426,14 +443,14 @@ void Dem::pair_forces() {
         const double dist = std::sqrt(r2);
         const double inv = 1.0 / dist;
         const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double rj = rad[j], mj = mass[j];
-        const double r_eff = ri * rj / rs, m_eff = mi * mj / (mi + mj);
+        const double rj = rad[j];
+        const double r_eff = reff[k], sm = sqm[k];
         const double cwx = ri * wxi + rj * wx[j], cwy = ri * wyi + rj * wy[j],
                      cwz = ri * wzi + rj * wz[j];
         const double vrx = vxi - vx[j] - (cwy * nz - cwz * ny);
         const double vry = vyi - vy[j] - (cwz * nx - cwx * nz);
         const double vrz = vzi - vz[j] - (cwx * ny - cwy * nx);
-        hertz_mindlin<kHeat>(pc, nx, ny, nz, rs - dist, r_eff, m_eff, vrx, vry, vrz, wxi - wx[j],
+        hertz_mindlin<kHeat>(pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - wx[j],
                              wyi - wy[j], wzi - wz[j], dt, sh, cf);
         fxi += cf.fx;
         fyi += cf.fy;
@@ -514,7 +531,7 @@ void Dem::body_forces() {
     for (std::size_t i = i0; i < i1; ++i) {
       if (p_.frozen[i]) continue;
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-      const double mi = p_.mass[i];
+      const double smi = std::sqrt(p_.mass[i]);
       const double wxi = p_.wx[i], wyi = p_.wy[i], wzi = p_.wz[i];
       double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
       // Static wall contact with normal n (wall → particle) and overlap delta.
@@ -522,7 +539,7 @@ void Dem::body_forces() {
         const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny);
         const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
         const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
-        hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, mi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
+        hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
                              cf);
         fx += cf.fx;
         fy += cf.fy;
@@ -596,7 +613,7 @@ void Dem::body_forces() {
       }
       // Free the slots whose contact has ended. Their heat sums stay in the slot (same
       // particle) and are handed over at the next thermal step.
-      for (int s = 0; s < kMeshSlots; ++s) {
+      for (int s = 0; s < kMeshSlots && drill_on; ++s) {
         if (slot[s] < 0) continue;
         bool live = false;
         for (int h = 0; h < nh; ++h) live |= hits[h].tri == slot[s];
@@ -627,7 +644,7 @@ void Dem::body_forces() {
         const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny) - vdx;
         const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz) - vdy;
         const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx) - vdz;
-        hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, mi, vrx, vry, vrz, wxi, wyi,
+        hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
                              wzi + om, dt, &mesh_shear_[3 * us], cf);
         fx += cf.fx;
         fy += cf.fy;
@@ -653,12 +670,14 @@ void Dem::body_forces() {
                                   cf.power.tangential_damping + cf.power.rolling;
         }
       }
-      p_.fx[i] += fx;
-      p_.fy[i] += fy;
-      p_.fz[i] += fz;
-      p_.tx[i] += tx;
-      p_.ty[i] += ty;
-      p_.tz[i] += tz;
+      if (fx != 0.0 || fy != 0.0 || fz != 0.0 || tx != 0.0 || ty != 0.0 || tz != 0.0) {
+        p_.fx[i] += fx;
+        p_.fy[i] += fy;
+        p_.fz[i] += fz;
+        p_.tx[i] += tx;
+        p_.ty[i] += ty;
+        p_.tz[i] += tz;
+      }
     }
     StepTotals& ts = tsum_[static_cast<std::size_t>(t)];
     ts.drill_force_z = loc.drill_force_z;
@@ -848,6 +867,7 @@ void Dem::load(std::istream& in) {
   read_vec(in, mesh_tri_);
   read_pod(in, totals_);
   init_grid();
+  precompute_pairs();
   const std::size_t T = static_cast<std::size_t>(s_.threads);
   if (T > 1) tbuf_.assign((T - 1) * 6 * p_.size(), 0.0);
   tsum_.assign(T, StepTotals{});

@@ -29,6 +29,7 @@ core::Json RunSummary::to_json() const {
       {"simulated_time_s", simulated_time},
       {"wall_time_s", wall_time},
       {"loop_time_s", loop_time},
+      {"loop_cpu_time_s", loop_cpu_time},
       {"particle_steps_per_s",
        loop_time > 0 ? static_cast<double>(particles) * static_cast<double>(steps) / loop_time
                      : 0.0},

@@ -32,15 +32,16 @@ struct ContactForce {
 };
 
 // n: unit normal pointing from body j to body i; vr = velocity of i's surface point minus
-// j's at the contact; wr = ω_i − ω_j; shear: the tangential history ξ (in/out).
+// j's at the contact; wr = ω_i − ω_j; shear: the tangential history ξ (in/out);
+// sqrt_m_eff = sqrt(m*) (precomputed per pair by the callers).
 template <bool kPower>
 inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double nz, double delta,
-                          double r_eff, double m_eff, double vrx, double vry, double vrz,
+                          double r_eff, double sqrt_m_eff, double vrx, double vry, double vrz,
                           double wrx, double wry, double wrz, double dt, double* shear,
                           ContactForce& out) {
   const double sq = std::sqrt(r_eff * delta);
   const double q = std::sqrt(sq);  // (R* δ)^(1/4): both damping coefficients scale with it
-  const double sm = std::sqrt(m_eff);
+  const double sm = sqrt_m_eff;
   const double kn = (4.0 / 3.0) * pc.e_star * sq;
   const double kt = 8.0 * pc.g_star * sq;
   const double vn = vrx * nx + vry * ny + vrz * nz;

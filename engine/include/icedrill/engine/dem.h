@@ -110,6 +110,7 @@ class Dem {
  private:
   void init_grid();
   void build_lists();
+  void precompute_pairs();
   bool needs_rebuild() const;
   void reorder();
   void compute_forces();
@@ -132,6 +133,7 @@ class Dem {
   // Half neighbour list (j > i, sorted), with per-entry tangential history and heat sums.
   std::vector<std::int32_t> nb_start_, nb_j_;
   std::vector<double> nb_shear_;      // 3 per entry
+  std::vector<double> nb_reff_, nb_sqm_;  // R* and sqrt(m*) per entry
   std::vector<double> nb_heat_;       // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
   std::vector<double> x0_, y0_, z0_;  // positions at the last build
   // Per-particle wall history: cylinder, floor (3 each) and their ∫a dt.
