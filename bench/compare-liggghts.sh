@@ -40,9 +40,10 @@ run_case() {  # case-dir scenario input steps threads
     # LIGGGHTS: loop CPU = CPU(run N) − CPU(run 0) (setup: reading data, mesh, lists).
     c0=$(cpu_of lig0.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps 0)
     c1=$(cpu_of lig.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps "$steps")
-    echo "$c0 $c1" > lig.cpu
-    "$ICEDRILL" simulate -s "../$scen" -o run1.h5 --threads 1 --json > ice1.json
-    "$ICEDRILL" simulate -s "../$scen" -o run2.h5 --threads 2 --json > ice2.json )
+    echo "$c0 $c1" > lig.cpu )
+  # icedrill from the work folder, where the bed cache (.icedrill-cache) is.
+  "$ICEDRILL" simulate -s "$scen" -o "$dir/run1.h5" --threads 1 --json > "$dir/ice1.json"
+  "$ICEDRILL" simulate -s "$scen" -o "$dir/run2.h5" --threads 2 --json > "$dir/ice2.json"
 }
 
 steps_a=$(steps_of case_bed.json)

@@ -111,7 +111,7 @@ void setup(CLI::App& root) {
   c->add_option("--restart", args->restart, "continue from a checkpoint of the same scenario");
   c->add_option("--stop-time", args->stop_time, "end early at this simulated time [s]");
   c->add_option("--export-liggghts", args->export_dir,
-                 "write the settled bed, drill and constants for LIGGGHTS into DIR and stop");
+                "write the settled bed, drill and constants for LIGGGHTS into DIR and stop");
   c->add_flag("--no-bed-cache", args->no_cache, "settle the bed anew and do not store it");
   set_examples(*c,
                "  icedrill simulate --scenario examples/drilling/small.json -o run.h5 --threads 2\n"

@@ -108,7 +108,8 @@ TEST(TangentialHistory, LoadReversalFollowsMindlinIncrementalLaw) {
   double shear[3] = {0, 0, 0};
   ContactForce cf;
   auto push = [&](double vy) {
-    hertz_mindlin<true>(pc, 1, 0, 0, delta, r_eff, std::sqrt(1e-5), 0, vy, 0, 0, 0, 0, dt, shear, cf);
+    hertz_mindlin<true>(pc, 1, 0, 0, delta, r_eff, std::sqrt(1e-5), 0, vy, 0, 0, 0, 0, dt, shear,
+                        cf);
     return cf.fy;
   };
   const int n_stick = static_cast<int>(std::floor(fmax / (kt * v * dt)));

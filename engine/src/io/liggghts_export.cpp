@@ -37,7 +37,8 @@ LiggghtsExport export_liggghts(const Scenario& sc, const std::string& dir, int t
   TriangleMesh world;
   const double tip0 = bed.top_z + sc.drill.start_gap;
   for (const Triangle& t : drill.mesh.triangles)
-    world.add(t.a + Vec3{drill.axis_x, drill.axis_y, tip0}, t.b + Vec3{drill.axis_x, drill.axis_y, tip0},
+    world.add(t.a + Vec3{drill.axis_x, drill.axis_y, tip0},
+              t.b + Vec3{drill.axis_x, drill.axis_y, tip0},
               t.c + Vec3{drill.axis_x, drill.axis_y, tip0});
   core::write_file_atomic(std::filesystem::path(dir) / "auger.stl", to_ascii_stl(world, "auger"));
 
@@ -46,9 +47,10 @@ LiggghtsExport export_liggghts(const Scenario& sc, const std::string& dir, int t
       sc.soil.rolling_friction != sc.drill_material.rolling_friction ||
       sc.soil.shear_modulus != sc.drill_material.shear_modulus ||
       sc.soil.poisson != sc.drill_material.poisson)
-    throw core::InputError("the LIGGGHTS export uses one material type for particles, walls and "
-                           "drill, but materials.drill differs from materials.soil",
-                           sc.source, "give the drill the soil's mechanical values for the comparison");
+    throw core::InputError(
+        "the LIGGGHTS export uses one material type for particles, walls and "
+        "drill, but materials.drill differs from materials.soil",
+        sc.source, "give the drill the soil's mechanical values for the comparison");
   const MotionPhase& ph = sc.phases.front();
   std::ostringstream v;
   v.precision(17);

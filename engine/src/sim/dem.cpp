@@ -148,7 +148,8 @@ void Dem::precompute_pairs() {
 }
 
 void Dem::reset_at_rest() {
-  for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz}) std::fill(v->begin(), v->end(), 0.0);
+  for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz})
+    std::fill(v->begin(), v->end(), 0.0);
   for (auto* v : {&nb_shear_, &wall_shear_, &floor_shear_, &mesh_shear_})
     std::fill(v->begin(), v->end(), 0.0);
   std::fill(mesh_tri_.begin(), mesh_tri_.end(), -1);
@@ -368,9 +369,7 @@ void Dem::build_lists() {
   nb_shear_ = std::move(shear);
   nb_heat_ = std::move(heat);
   precompute_pairs();
-  const std::size_t T = static_cast<std::size_t>(s_.threads);
-  if (T > 1) tbuf_.assign((T - 1) * 6 * n, 0.0);
-  tsum_.assign(T, StepTotals{});
+  tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
 }
 
 template <bool kHeat>
@@ -378,39 +377,40 @@ void Dem::pair_forces() {
   const std::size_t n = p_.size();
   const int T = s_.threads;
   const double dt = s_.dt;
-  const double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
-  const double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
-  const double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
-  const double* rad = p_.radius.data();
+  // Packed copies of what the loop reads at j (position and radius, velocity and spin) and
+  // a packed force buffer per thread: a neighbour costs two or three cache lines instead of
+  // one per array. Packing is O(N) per step, small next to the contacts.
+  pos_.resize(4 * n);
+  vel_.resize(6 * n);
+  tbuf_.resize(static_cast<std::size_t>(T) * 6 * n);
+#pragma omp parallel for num_threads(T) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    pos_[4 * i] = p_.x[i];
+    pos_[4 * i + 1] = p_.y[i];
+    pos_[4 * i + 2] = p_.z[i];
+    pos_[4 * i + 3] = p_.radius[i];
+    vel_[6 * i] = p_.vx[i];
+    vel_[6 * i + 1] = p_.vy[i];
+    vel_[6 * i + 2] = p_.vz[i];
+    vel_[6 * i + 3] = p_.wx[i];
+    vel_[6 * i + 4] = p_.wy[i];
+    vel_[6 * i + 5] = p_.wz[i];
+  }
+  const double* __restrict pos = pos_.data();
+  const double* __restrict vel = vel_.data();
   const std::int32_t* start = nb_start_.data();
   const std::int32_t* nbj = nb_j_.data();
-  double* shear = nb_shear_.data();
-  double* heat = kHeat ? nb_heat_.data() : nullptr;
+  double* __restrict shear = nb_shear_.data();
+  double* __restrict heat = kHeat ? nb_heat_.data() : nullptr;
   const PairConstants pc = pp_;
-  const double* reff = nb_reff_.data();
-  const double* sqm = nb_sqm_.data();
+  const double* __restrict reff = nb_reff_.data();
+  const double* __restrict sqm = nb_sqm_.data();
   const std::int64_t total = start[n];
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
-    double *fx, *fy, *fz, *tx, *ty, *tz;
-    if (t == 0) {
-      fx = p_.fx.data();
-      fy = p_.fy.data();
-      fz = p_.fz.data();
-      tx = p_.tx.data();
-      ty = p_.ty.data();
-      tz = p_.tz.data();
-    } else {
-      double* b = tbuf_.data() + std::size_t(t - 1) * 6 * n;
-      std::fill(b, b + 6 * n, 0.0);
-      fx = b;
-      fy = b + n;
-      fz = b + 2 * n;
-      tx = b + 3 * n;
-      ty = b + 4 * n;
-      tz = b + 5 * n;
-    }
+    double* __restrict f = tbuf_.data() + std::size_t(t) * 6 * n;
+    std::fill(f, f + 6 * n, 0.0);
     // Split by list entries so that threads get equal work; the split depends only on the
     // list, so a fixed thread count always sums in the same order.
     const std::int64_t e0 = total * t / T, e1 = total * (t + 1) / T;
@@ -426,44 +426,49 @@ void Dem::pair_forces() {
     for (std::size_t i = i0; i < i1; ++i) {
       const std::int32_t kb = start[i], ke = start[i + 1];
       if (kb == ke) continue;
-      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
-      const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-      const double wxi = wx[i], wyi = wy[i], wzi = wz[i];
+      const double* pi = pos + 4 * i;
+      const double* vi = vel + 6 * i;
+      const double xi = pi[0], yi = pi[1], zi = pi[2], ri = pi[3];
+      const double vxi = vi[0], vyi = vi[1], vzi = vi[2];
+      const double wxi = vi[3], wyi = vi[4], wzi = vi[5];
       double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
       for (std::int32_t k = kb; k < ke; ++k) {
         const std::size_t j = static_cast<std::size_t>(nbj[k]);
-        const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const double rs = ri + rad[j];
+        const double* pj = pos + 4 * j;
+        const double dx = xi - pj[0], dy = yi - pj[1], dz = zi - pj[2];
+        const double rj = pj[3];
+        const double rs = ri + rj;
         const double r2 = dx * dx + dy * dy + dz * dz;
         double* sh = shear + 3 * std::size_t(k);
         if (r2 >= rs * rs) {
           if (sh[0] != 0.0 || sh[1] != 0.0 || sh[2] != 0.0) sh[0] = sh[1] = sh[2] = 0.0;
           continue;
         }
+        const double* vj = vel + 6 * j;
         const double dist = std::sqrt(r2);
         const double inv = 1.0 / dist;
         const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double rj = rad[j];
         const double r_eff = reff[k], sm = sqm[k];
-        const double cwx = ri * wxi + rj * wx[j], cwy = ri * wyi + rj * wy[j],
-                     cwz = ri * wzi + rj * wz[j];
-        const double vrx = vxi - vx[j] - (cwy * nz - cwz * ny);
-        const double vry = vyi - vy[j] - (cwz * nx - cwx * nz);
-        const double vrz = vzi - vz[j] - (cwx * ny - cwy * nx);
-        hertz_mindlin<kHeat>(pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - wx[j],
-                             wyi - wy[j], wzi - wz[j], dt, sh, cf);
+        const double cwx = ri * wxi + rj * vj[3], cwy = ri * wyi + rj * vj[4],
+                     cwz = ri * wzi + rj * vj[5];
+        const double vrx = vxi - vj[0] - (cwy * nz - cwz * ny);
+        const double vry = vyi - vj[1] - (cwz * nx - cwx * nz);
+        const double vrz = vzi - vj[2] - (cwx * ny - cwy * nx);
+        hertz_mindlin<kHeat>(pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - vj[3],
+                             wyi - vj[4], wzi - vj[5], dt, sh, cf);
+        double* fj = f + 6 * j;
         fxi += cf.fx;
         fyi += cf.fy;
         fzi += cf.fz;
-        fx[j] -= cf.fx;
-        fy[j] -= cf.fy;
-        fz[j] -= cf.fz;
+        fj[0] -= cf.fx;
+        fj[1] -= cf.fy;
+        fj[2] -= cf.fz;
         txi += -ri * cf.cx + cf.mx;
         tyi += -ri * cf.cy + cf.my;
         tzi += -ri * cf.cz + cf.mz;
-        tx[j] += -rj * cf.cx - cf.mx;
-        ty[j] += -rj * cf.cy - cf.my;
-        tz[j] += -rj * cf.cz - cf.mz;
+        fj[3] += -rj * cf.cx - cf.mx;
+        fj[4] += -rj * cf.cy - cf.my;
+        fj[5] += -rj * cf.cz - cf.mz;
         ++contacts;
         if constexpr (kHeat) {
           double* h = heat + 5 * std::size_t(k);
@@ -476,29 +481,36 @@ void Dem::pair_forces() {
                         cf.power.rolling;
         }
       }
-      fx[i] += fxi;
-      fy[i] += fyi;
-      fz[i] += fzi;
-      tx[i] += txi;
-      ty[i] += tyi;
-      tz[i] += tzi;
+      double* fi = f + 6 * i;
+      fi[0] += fxi;
+      fi[1] += fyi;
+      fi[2] += fzi;
+      fi[3] += txi;
+      fi[4] += tyi;
+      fi[5] += tzi;
     }
     tsum_[static_cast<std::size_t>(t)].pair_contacts = contacts;
     tsum_[static_cast<std::size_t>(t)].dissipated_power = dissipated;
 #pragma omp barrier
-    if (T > 1) {
-      // Fixed-order reduction of the per-thread buffers into thread 0's arrays.
-      const std::size_t q0 = n * t / T, q1 = n * (t + 1) / T;
-      double* dst[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(),
-                        p_.tx.data(), p_.ty.data(), p_.tz.data()};
-      for (int u = 1; u < T; ++u) {
-        const double* b = tbuf_.data() + std::size_t(u - 1) * 6 * n;
-        for (int c = 0; c < 6; ++c) {
-          double* dd = dst[c];
-          const double* src = b + std::size_t(c) * n;
-          for (std::size_t q = q0; q < q1; ++q) dd[q] += src[q];
-        }
+    // Fixed-order reduction of the per-thread buffers into the particle arrays.
+    const std::size_t q0 = n * t / T, q1 = n * (t + 1) / T;
+    for (std::size_t q = q0; q < q1; ++q) {
+      double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
+      for (int u = 0; u < T; ++u) {
+        const double* b = tbuf_.data() + (std::size_t(u) * n + q) * 6;
+        a0 += b[0];
+        a1 += b[1];
+        a2 += b[2];
+        a3 += b[3];
+        a4 += b[4];
+        a5 += b[5];
       }
+      p_.fx[q] = a0;
+      p_.fy[q] = a1;
+      p_.fz[q] = a2;
+      p_.tx[q] = a3;
+      p_.ty[q] = a4;
+      p_.tz[q] = a5;
     }
   }
 }
@@ -868,9 +880,7 @@ void Dem::load(std::istream& in) {
   read_pod(in, totals_);
   init_grid();
   precompute_pairs();
-  const std::size_t T = static_cast<std::size_t>(s_.threads);
-  if (T > 1) tbuf_.assign((T - 1) * 6 * p_.size(), 0.0);
-  tsum_.assign(T, StepTotals{});
+  tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
 }
 
 }  // namespace icedrill::engine

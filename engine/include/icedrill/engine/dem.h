@@ -132,10 +132,10 @@ class Dem {
 
   // Half neighbour list (j > i, sorted), with per-entry tangential history and heat sums.
   std::vector<std::int32_t> nb_start_, nb_j_;
-  std::vector<double> nb_shear_;      // 3 per entry
+  std::vector<double> nb_shear_;          // 3 per entry
   std::vector<double> nb_reff_, nb_sqm_;  // R* and sqrt(m*) per entry
-  std::vector<double> nb_heat_;       // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
-  std::vector<double> x0_, y0_, z0_;  // positions at the last build
+  std::vector<double> nb_heat_;           // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
+  std::vector<double> x0_, y0_, z0_;      // positions at the last build
   // Per-particle wall history: cylinder, floor (3 each) and their ∫a dt.
   std::vector<double> wall_shear_, floor_shear_, wall_adt_, floor_adt_;
   // Per-particle drill contact slots.
@@ -145,6 +145,7 @@ class Dem {
   std::vector<PairExchange> spilled_;   // heat of pairs that left the list mid-step
   // Per-thread force buffers (threads > 1) and per-thread totals.
   std::vector<double> tbuf_;
+  std::vector<double> pos_, vel_;  // packed x,y,z,r and v,ω for the pair loop
   std::vector<StepTotals> tsum_;
   // Heat bookkeeping over the thermal step.
   double drive_work_ = 0.0, torque_omega_ = 0.0, omega_sum_ = 0.0;

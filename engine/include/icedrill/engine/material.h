@@ -35,8 +35,8 @@ struct PairConstants {
   double friction = 0.0;  // μ
   double rolling = 0.0;   // μ_r
   double damping = 0.0;   // 2 sqrt(5/6) |β| (multiplies sqrt(S m*))
-  double damp_n = 0.0;  // d sqrt(2 E*): γn = damp_n sqrt(m*) (R* δ)^(1/4)
-  double damp_t = 0.0;  // d sqrt(8 G*): γt = damp_t sqrt(m*) (R* δ)^(1/4)
+  double damp_n = 0.0;    // d sqrt(2 E*): γn = damp_n sqrt(m*) (R* δ)^(1/4)
+  double damp_t = 0.0;    // d sqrt(8 G*): γt = damp_t sqrt(m*) (R* δ)^(1/4)
   bool clamp_tensile = true;
 };
 

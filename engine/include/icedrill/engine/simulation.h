@@ -34,7 +34,7 @@ struct RunSummary {
   std::int64_t steps = 0;  // steps taken by this invocation
   double simulated_time = 0.0, wall_time = 0.0, dt = 0.0;
   double loop_time = 0.0;          // wall time of the stepping loop alone (no bed preparation) [s]
-  double loop_cpu_time = 0.0;  // CPU time of the process over the loop, all threads [s]
+  double loop_cpu_time = 0.0;      // CPU time of the process over the loop, all threads [s]
   double final_depth = 0.0;        // bit depth below the bed surface at the end [m]
   double mean_torque = 0.0;        // over the last 10 % of the samples [N·m]
   double mean_force = 0.0;         // same window [N]
