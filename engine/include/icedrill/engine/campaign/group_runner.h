@@ -1,0 +1,49 @@
+// What the campaign asks of a simulator: run one mechanical scenario that carries several
+// thermal lanes and hand back each lane's probe series. EngineRunner is the real DEM engine;
+// tests may substitute a double, so the campaign logic is testable without the engine.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "icedrill/core/json_io.h"
+
+namespace icedrill::engine::campaign {
+
+struct GroupSpec {
+  int id = 0;                 // mechanical run number (0-based)
+  core::Json scenario;        // the whole scenario, heat.lanes filled in
+  std::vector<std::string> lane_names;
+  std::string scenario_source;  // original file (relative paths, messages)
+  std::string h5_path;          // where the run file goes (final name; written atomically)
+};
+
+struct LaneSeries {
+  std::string name;
+  std::vector<double> time_s, bit_c, sample_c;  // probe series (°C)
+  double sample_peak_c = 0.0;                   // collected-sample peak at the end
+  double ice_lost_kg = 0.0;                     // at the end
+};
+
+struct GroupResult {
+  std::vector<LaneSeries> lanes;  // in the order of GroupSpec::lane_names
+  double mean_torque_nm = 0.0;
+  double wall_time_s = 0.0;
+};
+
+class GroupRunner {
+ public:
+  virtual ~GroupRunner() = default;
+  virtual GroupResult run(const GroupSpec& spec) = 0;
+};
+
+// The DEM engine with heat: run_simulation, then the lanes' series read back from /heat of
+// the run file. The run file is written under a temporary name and renamed when complete.
+class EngineRunner : public GroupRunner {
+ public:
+  int threads = 1;
+  std::string version = "0.0.0";
+  GroupResult run(const GroupSpec& spec) override;
+};
+
+}  // namespace icedrill::engine::campaign

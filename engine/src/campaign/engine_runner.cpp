@@ -1,0 +1,80 @@
+// The real runner: one DEM run with lanes through run_simulation, the lanes' probe series read
+// back from /heat/lanes/<name>/ of the run file (docs/heat.md, "HDF5 layout").
+#include <hdf5.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "icedrill/core/error.h"
+#include "icedrill/engine/campaign/group_runner.h"
+#include "icedrill/engine/scenario.h"
+#include "icedrill/engine/simulation.h"
+
+namespace icedrill::engine::campaign {
+namespace {
+
+std::vector<double> read_vector(hid_t file, const std::string& name, const std::string& path) {
+  const hid_t set = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (set < 0) throw core::InternalError(path + ": no dataset " + name);
+  const hid_t space = H5Dget_space(set);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<double> v(std::size_t(n > 0 ? n : 0));
+  herr_t st = 0;
+  if (n > 0) st = H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(space);
+  H5Dclose(set);
+  if (st < 0) throw core::InternalError(path + ": cannot read " + name);
+  return v;
+}
+
+double number_or_nan(const core::Json& j, const char* key) {
+  auto it = j.find(key);
+  return (it != j.end() && it->is_number()) ? it->get<double>()
+                                            : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+GroupResult EngineRunner::run(const GroupSpec& spec) {
+  const Scenario sc = parse_scenario(spec.scenario, spec.scenario_source);
+  RunOptions opt;
+  opt.threads = threads;
+  opt.output = spec.h5_path;  // RunFileWriter writes a temporary and renames it on commit
+  opt.version = version;
+  const RunSummary s = run_simulation(sc, opt);
+  if (!s.heat || !s.heat_summary.is_array())
+    throw core::InternalError(spec.h5_path + ": the run carried no heat lanes");
+  GroupResult r;
+  r.mean_torque_nm = s.mean_torque;
+  r.wall_time_s = s.wall_time;
+  const hid_t file = H5Fopen(spec.h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw core::InternalError("cannot open " + spec.h5_path + " after the run");
+  try {
+    const std::vector<double> time = read_vector(file, "/heat/time_s", spec.h5_path);
+    for (const auto& name : spec.lane_names) {
+      LaneSeries l;
+      l.name = name;
+      l.time_s = time;
+      // Lane names are L000.. (letters and digits), so the group name is the lane name.
+      l.bit_c = read_vector(file, "/heat/lanes/" + name + "/bit_sensor_c", spec.h5_path);
+      l.sample_c = read_vector(file, "/heat/lanes/" + name + "/sample_mean_c", spec.h5_path);
+      bool found = false;
+      for (const auto& lj : s.heat_summary) {
+        if (lj.value("name", std::string()) != name) continue;
+        l.sample_peak_c = number_or_nan(lj, "sample_peak_temperature_c");
+        l.ice_lost_kg = number_or_nan(lj, "ice_lost_kg");
+        found = true;
+      }
+      if (!found) throw core::InternalError(spec.h5_path + ": no results for lane " + name);
+      r.lanes.push_back(std::move(l));
+    }
+  } catch (...) {
+    H5Fclose(file);
+    throw;
+  }
+  H5Fclose(file);
+  return r;
+}
+
+}  // namespace icedrill::engine::campaign

@@ -1,0 +1,193 @@
+// `icedrill campaign` end to end with the real engine on a tiny scenario (≈ 100 spheres,
+// 0.02 s of drilling): lanes and runs, results.csv, one HDF5 per run, progress on stderr,
+// kill -9 + --resume, and the bad-input contract (exit 2, one line, nothing overwritten).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "icedrill/core/csv.h"
+#include "icedrill/core/json_io.h"
+#include "icedrill/core/rng.h"
+#include "support/cli.h"
+
+namespace fs = std::filesystem;
+namespace core = icedrill::core;
+namespace itest = icedrill::testing;
+using icedrill::testing::run_cli;
+
+namespace {
+
+core::Json tiny_scenario(const fs::path& cache) {
+  core::Json d = core::Json::parse(R"({
+    "schema_version": 1,
+    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
+            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
+            "settle": {"max_time_s": 0.5}},
+    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 5,
+                           "initial_temperature_c": -180},
+                  "drill": {"thermal_conductivity": 50, "specific_heat": 5,
+                            "initial_temperature_c": 20}},
+    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
+              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
+    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
+                 "phases": [{"type": "drill", "duration_s": 0.02}]},
+    "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
+             "probe_interval_s": 0.001},
+    "output": {"series_interval_s": 0.001, "snapshot_interval_s": 0}
+  })");
+  d["bed"]["cache_dir"] = cache.string();
+  return d;
+}
+
+const char* kMap = R"({"schema_version": 1,
+  "bindings": {"Kp": "materials.soil.thermal_conductivity",
+               "Cg": "materials.drill.specific_heat", "rpm": "protocol.rpm"},
+  "times_s": [0.01, 0.02]})";
+
+// Two rpm levels (two mechanical runs), two thermal settings each.
+const char* kDesign =
+    "std_order,run_order,block,point_type,Kp,Cg,rpm\n"
+    "1,1,1,factorial,50,3,200\n"
+    "2,2,1,factorial,150,8,200\n"
+    "3,3,1,factorial,50,8,400\n"
+    "4,4,1,factorial,150,3,400\n"
+    "5,5,1,center,100,5,300\n";
+
+struct Case {
+  fs::path dir;
+  Case(const std::string& name, const std::string& design = kDesign, const std::string& map = kMap) {
+    dir = itest::temp_dir("campaign-cli-" + name);
+    std::ofstream(dir / "scenario.json") << tiny_scenario(dir / "cache").dump(2);
+    std::ofstream(dir / "map.json") << map;
+    std::ofstream(dir / "design.csv") << design;
+  }
+  ~Case() { fs::remove_all(dir); }
+  std::string args(const std::string& out, const std::string& extra = "") const {
+    return "campaign --design '" + (dir / "design.csv").string() + "' --scenario '" +
+           (dir / "scenario.json").string() + "' --map '" + (dir / "map.json").string() +
+           "' -o '" + (dir / out).string() + "' " + extra;
+  }
+};
+
+void expect_bad_input(const itest::CliResult& r, const std::string& needle) {
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(itest::line_count(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("icedrill: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+TEST(CampaignCli, RunsTheDesignAsLanesOfMechanicalRuns) {
+  Case c("run");
+  const auto r = run_cli(c.args("out", "--json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto sum = core::parse_json(r.out);
+  EXPECT_EQ(sum["runs"].get<int>(), 3);  // rpm 200, 400, 300
+  EXPECT_EQ(sum["lanes"].get<int>(), 5);
+  EXPECT_NE(r.err.find("runs done"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ETA"), std::string::npos) << r.err;
+  for (const char* f : {"run-000.h5", "run-001.h5", "run-002.h5", "results.csv", "campaign.json"})
+    EXPECT_TRUE(fs::exists(c.dir / "out" / f)) << f;
+  const auto t = core::read_csv((c.dir / "out" / "results.csv").string());
+  ASSERT_EQ(t.rows.size(), 5u);
+  for (const char* col : {"bit_c@0.01s", "bit_c@0.02s", "sample_c@0.02s", "sample_peak_c",
+                          "ice_lost_kg", "mean_torque_nm"})
+    ASSERT_TRUE(t.find_column(col)) << col;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    // The drill starts at 20 °C and the bed at -180 °C: the bit reading lies between them.
+    const double bit = t.number(i, t.column("bit_c@0.02s"));
+    EXPECT_GT(bit, -180.0);
+    EXPECT_LE(bit, 20.0 + 1e-9);
+    EXPECT_TRUE(std::isfinite(t.number(i, t.column("mean_torque_nm"))));
+  }
+  // Same mechanics, different thermal settings: same torque, different bit temperature.
+  EXPECT_EQ(t.rows[0][t.column("mean_torque_nm")], t.rows[1][t.column("mean_torque_nm")]);
+  EXPECT_NE(t.rows[0][t.column("bit_c@0.02s")], t.rows[1][t.column("bit_c@0.02s")]);
+  EXPECT_EQ(t.rows[0][t.column("mechanical_run")], t.rows[1][t.column("mechanical_run")]);
+  EXPECT_NE(t.rows[0][t.column("mechanical_run")], t.rows[2][t.column("mechanical_run")]);
+}
+
+TEST(CampaignCli, KillNineAndResumeGivesTheSameResults) {
+  Case c("kill");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto full = run_cli(c.args("full", "-q"));
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string expected = itest::slurp(c.dir / "full" / "results.csv");
+  // Kill at moments drawn uniformly in [0, wall/3] after each start (the bed is cached by now,
+  // so an attempt costs less than the first run did): six kills land mid-campaign.
+  core::Rng rng(7);
+  int kills = 0;
+  for (int attempt = 0; attempt < 30 && kills < 6; ++attempt) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      const std::string d = c.dir.string();
+      ::execl(ICEDRILL_BIN, ICEDRILL_BIN, "campaign", "--design", (d + "/design.csv").c_str(),
+              "--scenario", (d + "/scenario.json").c_str(), "--map", (d + "/map.json").c_str(),
+              "-o", (d + "/killed").c_str(), "--resume", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(rng.uniform(0.0, wall / 3)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (WIFSIGNALED(status)) {
+      ++kills;
+    } else {
+      ASSERT_EQ(WEXITSTATUS(status), 0);
+      break;
+    }
+  }
+  EXPECT_GE(kills, 5);
+  const auto last = run_cli(c.args("killed", "--resume -q"));
+  ASSERT_EQ(last.exit_code, 0) << last.err;
+  EXPECT_EQ(itest::slurp(c.dir / "killed" / "results.csv"), expected);
+}
+
+TEST(CampaignCli, UnknownScenarioParameterIsExit2) {
+  std::string map = kMap;
+  map.replace(map.find("protocol.rpm"), 12, "protocol.rmp");
+  Case c("unknown", kDesign, map);
+  expect_bad_input(run_cli(c.args("out")), "protocol.rmp");
+  EXPECT_FALSE(fs::exists(c.dir / "out"));
+}
+
+TEST(CampaignCli, DesignMissingAMappedFactorIsExit2) {
+  std::string d = kDesign;
+  d.replace(d.find(",Cg,"), 4, ",Cx,");
+  Case c("missing", d);
+  expect_bad_input(run_cli(c.args("out")), "'Cg'");
+  EXPECT_FALSE(fs::exists(c.dir / "out"));
+}
+
+TEST(CampaignCli, NegativeConductivityIsExit2) {
+  std::string d = kDesign;
+  d.replace(d.find("4,4,1,factorial,150,"), 20, "4,4,1,factorial,-15,");
+  Case c("negative", d);
+  expect_bad_input(run_cli(c.args("out")), "thermal_conductivity = -15");
+  EXPECT_FALSE(fs::exists(c.dir / "out"));
+}
+
+TEST(CampaignCli, ResumeOnAFolderFromAnotherScenarioIsExit2) {
+  Case c("other");
+  ASSERT_EQ(run_cli(c.args("out", "-q")).exit_code, 0);
+  const std::string before = itest::slurp(c.dir / "out" / "results.csv");
+  auto sc = core::read_json_file((c.dir / "scenario.json").string());
+  sc["materials"]["soil"]["initial_temperature_c"] = -170;
+  std::ofstream(c.dir / "scenario.json") << sc.dump(2);
+  expect_bad_input(run_cli(c.args("out", "--resume")), "another scenario");
+  EXPECT_EQ(itest::slurp(c.dir / "out" / "results.csv"), before);
+}

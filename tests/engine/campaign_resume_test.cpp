@@ -1,0 +1,121 @@
+// A campaign killed with SIGKILL at random moments and restarted with --resume ends with a
+// results.csv byte-identical to an uninterrupted run's. The campaign runs in a forked child
+// (through the library, with the FakeRunner test double, which sleeps in each run so that the
+// kills land inside runs, between them and inside the journal writes); the CLI test does the
+// same with the real engine.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "campaign_fake_runner.h"
+#include "icedrill/core/rng.h"
+#include "support/cli.h"
+
+namespace fs = std::filesystem;
+namespace core = icedrill::core;
+namespace engine = icedrill::engine;
+namespace itest = icedrill::testing;
+
+namespace {
+
+const char* kScenario = R"({
+  "schema_version": 1,
+  "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
+          "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}]},
+  "materials": {"soil": {"thermal_conductivity": 50, "specific_heat": 600},
+                "drill": {"thermal_conductivity": 27.5, "specific_heat": 600}},
+  "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
+            "elements": 4},
+  "protocol": {"rpm": 200, "feed_mm_per_min": 1, "phases": [{"type": "drill", "duration_s": 100}]},
+  "heat": {"terms": ["contact_conduction"]}
+})";
+
+const char* kMap = R"({"schema_version": 1, "bindings": {
+  "Kp": "materials.soil.thermal_conductivity", "Cg": "materials.drill.specific_heat",
+  "rpm": "protocol.rpm"}})";
+
+// Eight mechanical runs (every rpm differs), two lanes each.
+std::string design() {
+  std::string d = "std_order,run_order,block,point_type,Kp,Cg,rpm\n";
+  for (int i = 0; i < 16; ++i) {
+    const int n = i + 1;
+    d += std::to_string(n) + "," + std::to_string(n) + ",1," + (i == 15 ? "center" : "factorial") +
+         "," + (i % 2 ? "90" : "10") + "," + std::to_string(400 + 25 * i) + "," +
+         std::to_string(100 + 20 * (i / 2)) + "\n";
+  }
+  return d;
+}
+
+engine::campaign::CampaignOptions options(const fs::path& dir, const std::string& out) {
+  engine::campaign::CampaignOptions o;
+  o.scenario_path = (dir / "scenario.json").string();
+  o.map_path = (dir / "map.json").string();
+  o.design_path = (dir / "design.csv").string();
+  o.out_dir = (dir / out).string();
+  o.replicate_seeds = 2;  // the seed runs take part in the resume too
+  return o;
+}
+
+}  // namespace
+
+TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
+  const fs::path dir = itest::temp_dir("campaign-kill");
+  std::ofstream(dir / "scenario.json") << kScenario;
+  std::ofstream(dir / "map.json") << kMap;
+  std::ofstream(dir / "design.csv") << design();
+
+  itest::FakeRunner reference_runner;
+  engine::campaign::run_campaign(options(dir, "uninterrupted"), reference_runner);
+  ASSERT_EQ(reference_runner.calls, 10);
+  const std::string expected = itest::slurp(dir / "uninterrupted" / "results.csv");
+
+  // 10 runs × 30 ms ≈ 300 ms of work; each attempt is killed at a moment drawn uniformly in
+  // [0, 60] ms after its start (about one run's worth of progress), so six kills land inside
+  // the campaign, in runs, between runs and in journal writes. Seeded: the same draws each time.
+  core::Rng rng(20261213);
+  int kills = 0;
+  for (int attempt = 0; attempt < 40 && kills < 6; ++attempt) {
+    auto opt = options(dir, "killed");
+    opt.resume = true;
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int code = 0;
+      try {
+        itest::FakeRunner runner;
+        runner.sleep_ms = 30;
+        engine::campaign::run_campaign(opt, runner);
+      } catch (...) {
+        code = 3;
+      }
+      ::_exit(code);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(rng.below(60000)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (WIFSIGNALED(status)) {
+      ++kills;
+    } else {
+      ASSERT_TRUE(WIFEXITED(status));
+      ASSERT_EQ(WEXITSTATUS(status), 0) << "the resumed child failed";
+      break;  // it finished before the kill: the campaign is complete
+    }
+  }
+  EXPECT_GE(kills, 5);
+  // Finish it.
+  auto opt = options(dir, "killed");
+  opt.resume = true;
+  itest::FakeRunner last;
+  const auto sum = engine::campaign::run_campaign(opt, last);
+  EXPECT_LT(last.calls, 10);  // earlier, killed attempts finished some runs for good
+  EXPECT_EQ(sum.runs, 10);
+  EXPECT_EQ(itest::slurp(dir / "killed" / "results.csv"), expected);
+  fs::remove_all(dir);
+}
