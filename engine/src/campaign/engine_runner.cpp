@@ -36,6 +36,25 @@ double number_or_nan(const core::Json& j, const char* key) {
 
 }  // namespace
 
+std::vector<std::vector<double>> read_lane_series(const std::string& h5_path,
+                                                  const std::string& lane,
+                                                  const std::vector<std::string>& columns) {
+  const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0)
+    throw core::InputError("cannot open run file " + h5_path, "read_lane_series",
+                           "give a run.h5 written with heat");
+  std::vector<std::vector<double>> out;
+  try {
+    out.push_back(read_vector(file, "/heat/time_s", h5_path));
+    for (const auto& c : columns) out.push_back(read_vector(file, "/heat/lanes/" + lane + "/" + c, h5_path));
+  } catch (const core::Error& e) {
+    H5Fclose(file);
+    throw core::InputError(e.what(), h5_path, "check the lane and column names (docs/heat.md)");
+  }
+  H5Fclose(file);
+  return out;
+}
+
 GroupResult EngineRunner::run(const GroupSpec& spec) {
   const Scenario sc = parse_scenario(spec.scenario, spec.scenario_source);
   RunOptions opt;

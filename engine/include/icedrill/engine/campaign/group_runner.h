@@ -46,4 +46,11 @@ class EngineRunner : public GroupRunner {
   GroupResult run(const GroupSpec& spec) override;
 };
 
+// Columns of one lane's probe series from a run file's /heat/lanes/<lane>/ (e.g.
+// "bit_sensor_c", "sample_mean_c", "ice_lost_kg"; docs/heat.md); element 0 is /heat/time_s.
+// InputError naming the file when it cannot be read or lacks the lane or a column.
+std::vector<std::vector<double>> read_lane_series(const std::string& h5_path,
+                                                  const std::string& lane,
+                                                  const std::vector<std::string>& columns);
+
 }  // namespace icedrill::engine::campaign
