@@ -20,7 +20,7 @@ namespace {
 
 // Particle-steps per second per thread assumed by --dry-run's estimate; measured on this
 // project's machine for drilling (bench/README.md, "DEM engine").
-constexpr double kEstimatedRatePerThread = 8e6;
+constexpr double kEstimatedRatePerThread = 5.5e6;
 
 struct SimulateArgs {
   std::string scenario, output, restart, export_dir;
