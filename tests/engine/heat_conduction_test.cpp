@@ -129,10 +129,10 @@ TEST(HeatConduction, ChainAgainstFourier) {
                  std::exp(-diff * std::pow(j * std::numbers::pi / len, 2) * t);
     worst = std::max(worst, std::abs(cold - fourier));
   }
-  // The chain is Fourier's rod sampled at 100 cells: the discretisation error in the
-  // cold-half mean is O(1/N) of the 100 K step near the front at early times; 0.2 % of the
-  // step (0.2 K) bounds it at N = 100 (0.5 K at N = 40 in a trial: it scales like 1/N).
-  EXPECT_LT(worst, 0.2) << worst;
+  // The chain is Fourier's rod sampled at N = 100 cells; the cold-half mean converges as
+  // 1/N²: an independent NumPy integration of the same chain differs from the series by
+  // 0.0075 K at N = 100 and 0.061 K at N = 40 (of the 100 K step). 0.02 K sits between.
+  EXPECT_LT(worst, 0.02) << worst;
   EXPECT_GT(worst, 0.0);
 }
 

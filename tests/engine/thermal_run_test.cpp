@@ -14,16 +14,17 @@ namespace icedrill::engine {
 namespace {
 
 // A tiny drilling run (≈ 100 spheres, 0.02 s) made thermally fast: low heat capacities and a
-// large drill–particle temperature difference, so that temperatures move by kelvins.
+// large drill–particle temperature difference, so that temperatures move by kelvins. The
+// sample region is widened to the bed around and below the bit.
 core::Json hot_doc(const std::string& cache) {
   core::Json d = core::Json::parse(R"({
     "schema_version": 1,
     "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
             "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
             "settle": {"max_time_s": 0.5}},
-    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 5,
+    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 20,
                            "initial_temperature_c": -180},
-                  "drill": {"thermal_conductivity": 50, "specific_heat": 5,
+                  "drill": {"thermal_conductivity": 50, "specific_heat": 20,
                             "initial_temperature_c": 20}},
     "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
               "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
@@ -31,7 +32,8 @@ core::Json hot_doc(const std::string& cache) {
                  "phases": [{"type": "drill", "duration_s": 0.02}]},
     "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
              "contact_conduction": {"area_correction": false},
-             "drill_conduction": {"area_correction": false}},
+             "drill_conduction": {"area_correction": false},
+             "sample": {"offset_mm": -10, "height_mm": 20, "diameter_mm": 16}},
     "output": {"series_interval_s": 0.001}
   })");
   d["bed"]["cache_dir"] = cache;
@@ -48,8 +50,8 @@ const core::Json& lane(const RunSummary& s, int l) {
 }
 
 // Sub-cycling (one thermal step per 0.5 ms, tens of mechanical steps) against a thermal step
-// every mechanical step: the bit and the sample agree within 0.1 K while the particles warm by
-// tens of kelvins.
+// every mechanical step: the drill elements and the sample mean agree within 0.1 K while the
+// particles warm by tens of kelvins.
 TEST(ThermalRun, SubCyclingAgreesWithEveryStep) {
   const auto dir = icedrill::testing::temp_dir("heat-subcycle");
   core::Json every = hot_doc(dir.string());
@@ -63,10 +65,15 @@ TEST(ThermalRun, SubCyclingAgreesWithEveryStep) {
   const double warmed = la["ledger"]["stored_particles_j"].get<double>();
   ASSERT_GT(warmed, 0.0);
   EXPECT_NEAR(la["bit_element_c"].get<double>(), lb["bit_element_c"].get<double>(), 0.1);
-  // The hottest particle rose by kelvins (the comparison is not of unchanged values).
-  EXPECT_GT(la["sample_peak_temperature_c"].get<double>(), -180.0 + 5.0);
+  // The hottest particle rose by tens of kelvins (the comparison is not of unchanged values).
+  EXPECT_GT(la["sample_peak_temperature_c"].get<double>(), -180.0 + 20.0);
+  EXPECT_NEAR(la["sample_mean_temperature_c"].get<double>(),
+              lb["sample_mean_temperature_c"].get<double>(), 0.1);
+  // One particle's peak is sampled only at thermal-step ends in the sub-cycled run and its
+  // brief contacts with the hot bit are averaged over 0.5 ms: 1 % of its rise.
+  const double rise = la["sample_peak_temperature_c"].get<double>() + 180.0;
   EXPECT_NEAR(la["sample_peak_temperature_c"].get<double>(),
-              lb["sample_peak_temperature_c"].get<double>(), 0.1);
+              lb["sample_peak_temperature_c"].get<double>(), 0.01 * rise);
   for (std::size_t e = 0; e < la["drill_elements_c"].size(); ++e)
     EXPECT_NEAR(la["drill_elements_c"][e].get<double>(), lb["drill_elements_c"][e].get<double>(),
                 0.1);

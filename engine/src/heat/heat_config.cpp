@@ -12,6 +12,7 @@ namespace icedrill::engine::heat {
 namespace {
 
 using core::Json;
+constexpr double kNoOffset = -1e300;
 using core::units::celsius_to_kelvin;
 
 constexpr const char* kSoilThermal[] = {"thermal_conductivity",
@@ -236,8 +237,10 @@ CommonSettings parse_common(const Json& doc, const Json& heat, const std::string
   c.sample_diameter =
       1e-3 * ranged(sample, "diameter_mm", 21.0, 0.0, 1e4, w, "heat.sample.diameter_mm");
   c.sample_height = 1e-3 * ranged(sample, "height_mm", 30.0, 0.0, 1e4, w, "heat.sample.height_mm");
-  const double off = ranged(sample, "offset_mm", -1.0, -1.0, 1e4, w, "heat.sample.offset_mm");
-  c.sample_offset = off >= 0.0 ? 1e-3 * off : -1.0;
+  // Absent: the region starts at the top of the bit (one element above the tip).
+  c.sample_offset = sample.contains("offset_mm") ? 1e-3 * ranged(sample, "offset_mm", 0.0, -1e4,
+                                                                 1e4, w, "heat.sample.offset_mm")
+                                                 : kNoOffset;
   // The auger's pitch and flight thickness are the mechanics' drill geometry; read them when
   // the drill section names them, heat.drill overrides.
   const Json& drill = object_or_empty(doc, "drill", where);

@@ -92,5 +92,4 @@ void write_heat_hdf5(std::int64_t file, const SeriesStore& series,
   H5Gclose(heat);
 }
 
-
 }  // namespace icedrill::engine::heat

@@ -450,7 +450,7 @@ class HeatModelImpl final : public HeatModel {
 
   bool in_sample(const ParticleView& p, const DrillView& d, int i) const {
     const auto& c = cfg_.common;
-    const double off = c.sample_offset >= 0.0 ? c.sample_offset : geom_.element_length;
+    const double off = c.sample_offset > -1e299 ? c.sample_offset : geom_.element_length;
     const double dx = p.x[std::size_t(i)] - d.axis_x, dy = p.y[std::size_t(i)] - d.axis_y;
     const double z = p.z[std::size_t(i)] - d.tip_z;
     const double r = 0.5 * c.sample_diameter;

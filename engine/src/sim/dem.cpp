@@ -134,7 +134,8 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
 }
 
 void Dem::reset_at_rest() {
-  for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz}) std::fill(v->begin(), v->end(), 0.0);
+  for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz})
+    std::fill(v->begin(), v->end(), 0.0);
   for (auto* v : {&nb_shear_, &wall_shear_, &floor_shear_, &mesh_shear_})
     std::fill(v->begin(), v->end(), 0.0);
   std::fill(mesh_tri_.begin(), mesh_tri_.end(), -1);
@@ -847,6 +848,11 @@ void Dem::load(std::istream& in) {
   read_vec(in, nb_j_);
   read_vec(in, mesh_tri_);
   read_pod(in, totals_);
+  // A state saved without heat (a settled bed) carries no per-entry heat sums; a Dem that
+  // accumulates them needs one zeroed slot per list entry (heat side, issue 5).
+  if (s_.accumulate_heat && nb_heat_.size() != 5 * nb_j_.size())
+    nb_heat_.assign(5 * nb_j_.size(), 0.0);
+  if (!s_.accumulate_heat) nb_heat_.clear();
   init_grid();
   const std::size_t T = static_cast<std::size_t>(s_.threads);
   if (T > 1) tbuf_.assign((T - 1) * 6 * p_.size(), 0.0);
