@@ -878,6 +878,11 @@ void Dem::load(std::istream& in) {
   read_vec(in, nb_j_);
   read_vec(in, mesh_tri_);
   read_pod(in, totals_);
+  // A state saved without heat (a settled bed) carries no per-entry heat sums; a Dem that
+  // accumulates them needs one zeroed slot per list entry (heat side, issue 5).
+  if (s_.accumulate_heat && nb_heat_.size() != 5 * nb_j_.size())
+    nb_heat_.assign(5 * nb_j_.size(), 0.0);
+  if (!s_.accumulate_heat) nb_heat_.clear();
   init_grid();
   precompute_pairs();
   tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
