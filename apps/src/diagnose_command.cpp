@@ -51,7 +51,8 @@ void run_diagnose(const DiagnoseArgs& a) {
       " candidates needs re-simulation through the engine (thermal lanes or replay), which this "
       "build does not have; the windows below are against the given baseline";
   const DiagnosisReport report = make_report(rec, predicted, located, note);
-  write_report(a.out, report);
+  const std::string figure_note = write_report(a.out, report);
+  if (!figure_note.empty()) std::cerr << "icedrill: warning: " << figure_note << "\n";
   if (a.json) {
     print_json(report.json);
   } else {

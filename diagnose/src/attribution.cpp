@@ -628,8 +628,8 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     }
   }
   // The whiteness p-value is the worst sensor's: Bonferroni over the sensors.
-  const double lb_p = std::min(
-      1.0, best->stats.whiteness.p_value * static_cast<double>(recording.sensors.size()));
+  const double lb_p =
+      std::min(1.0, best->stats.whiteness.p_value * static_cast<double>(recording.sensors.size()));
   if (lb_p < options.whiteness_alpha) {
     problems.push_back("refit residuals are not white (Ljung-Box p " + std::to_string(lb_p) +
                        ", Bonferroni over sensors)");

@@ -220,8 +220,8 @@ LjungBox ljung_box(const std::vector<double>& x, int lags, int fitted_params) {
 
 namespace icedrill::diagnose {
 
-std::vector<double> standardized_innovations(const std::vector<double>& x,
-                                             const Ar1PlusWhite& m, double& log_det) {
+std::vector<double> standardized_innovations(const std::vector<double>& x, const Ar1PlusWhite& m,
+                                             double& log_det) {
   // State a_t with prior N(0, ar_variance) (stationary); observation y = a + w.
   std::vector<double> z(x.size());
   log_det = 0.0;
@@ -271,8 +271,8 @@ double ar1w_m2ll(const gsl_vector* v, void* params) {
 
 Ar1PlusWhite fit_ar1_plus_white(const std::vector<double>& x_in) {
   if (x_in.size() < 10) throw core::InternalError("AR(1)+white fit needs at least 10 samples");
-  const double mean = std::accumulate(x_in.begin(), x_in.end(), 0.0) /
-                      static_cast<double>(x_in.size());
+  const double mean =
+      std::accumulate(x_in.begin(), x_in.end(), 0.0) / static_cast<double>(x_in.size());
   std::vector<double> x(x_in.size());
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = x_in[i] - mean;
   const std::vector<double> g = autocovariance(x, 0.0, 2);

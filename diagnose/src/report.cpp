@@ -18,34 +18,46 @@ std::string num(double v, int prec = 4) {
   return s.str();
 }
 
-std::string figure(const Recording& rec, const std::map<std::string, std::vector<double>>& base,
-                   const std::map<std::string, std::vector<double>>* refit,
-                   const LocateResult& located) {
-  core::CsvTable t;
-  t.header.push_back("time_s");
+// One table row per recording sample; per sensor the recording, the baseline, the refit
+// (when there is one), the residual and a 0/1 window flag.
+core::Figure figure(const Recording& rec, const std::map<std::string, std::vector<double>>& base,
+                    const std::map<std::string, std::vector<double>>* refit,
+                    const LocateResult& located) {
+  core::Figure f;
+  f.title = "diagnosis of " + rec.source;
+  f.xlabel = "time (s)";
+  f.ylabel = "temperature (degC); residual (K)";
+  f.columns.push_back("time_s");
   for (const auto& s : rec.sensors) {
-    for (const char* k : {"_recording_c", "_baseline_c", "_refit_c", "_residual_c", "_window"}) {
-      t.header.push_back(s.name + k);
-    }
+    const std::size_t c0 = f.columns.size();
+    f.columns.push_back(s.name + "_recording_c");
+    f.columns.push_back(s.name + "_baseline_c");
+    if (refit != nullptr) f.columns.push_back(s.name + "_refit_c");
+    f.columns.push_back(s.name + "_residual_c");
+    f.columns.push_back(s.name + "_window");
+    f.series.push_back({s.name + " recording", 0, c0, "points"});
+    f.series.push_back({s.name + " baseline", 0, c0 + 1, "dashed"});
+    if (refit != nullptr) f.series.push_back({s.name + " refit", 0, c0 + 2, "lines"});
+    f.series.push_back({s.name + " residual", 0, c0 + (refit != nullptr ? 3 : 2), "lines"});
   }
   for (std::size_t i = 0; i < rec.size(); ++i) {
-    std::vector<std::string> row{num(rec.time_s[i], 10)};
+    std::vector<double> row{rec.time_s[i]};
     for (const auto& s : rec.sensors) {
       const double b = base.at(s.name)[i];
-      row.push_back(num(s.values_c[i], 10));
-      row.push_back(num(b, 10));
-      row.push_back(refit != nullptr ? num(refit->at(s.name)[i], 10) : "");
-      row.push_back(num(s.values_c[i] - b, 10));
+      row.push_back(s.values_c[i]);
+      row.push_back(b);
+      if (refit != nullptr) row.push_back(refit->at(s.name)[i]);
+      row.push_back(s.values_c[i] - b);
       int in = 0;
       for (const auto& sl : located.sensors) {
         if (sl.sensor != s.name) continue;
         for (const auto& w : sl.windows) in |= (i >= w.first && i <= w.last);
       }
-      row.push_back(std::to_string(in));
+      row.push_back(in);
     }
-    t.rows.push_back(std::move(row));
+    f.rows.push_back(std::move(row));
   }
-  return core::to_csv(t);
+  return f;
 }
 
 void windows_md(std::ostringstream& md, const LocateResult& located) {
@@ -88,9 +100,10 @@ DiagnosisReport make_report(const Recording& recording,
      << "**Locate only** — " << note << "\n\n"
      << "Verdict: " << r.json["verdict"].get<std::string>() << "\n\n## Located mismatch\n\n";
   windows_md(md, located);
-  md << "\nFigure data: figure.csv (recording, baseline, residual, windows per sensor).\n";
+  md << "\n![recording, baseline, residual](figure.png)\n\nFigure data: figure.csv (recording, "
+        "baseline, residual, windows per sensor).\n";
   r.markdown = md.str();
-  r.figure_csv = figure(recording, baseline, nullptr, located);
+  r.figure = figure(recording, baseline, nullptr, located);
   return r;
 }
 
@@ -139,15 +152,23 @@ DiagnosisReport make_report(const Recording& recording, const Attribution& a) {
     md << "Windows left after the refit:\n\n";
     windows_md(md, a.after);
   }
-  md << "\nFigure data: figure.csv (recording, baseline, refit, residual, windows).\n";
+  md << "\n![recording, baseline, refit, residual](figure.png)\n\nFigure data: figure.csv "
+        "(recording, baseline, refit, residual, windows).\n";
   r.markdown = md.str();
   const CandidateFit* b = a.best();
-  r.figure_csv = figure(recording, a.baseline_prediction,
-                        b != nullptr && b->supported ? &b->fitted : nullptr, a.before);
+  // The refit drawn is the best candidate's with its offsets, as the RMSE after was computed.
+  std::map<std::string, std::vector<double>> refit;
+  if (b != nullptr && b->supported) {
+    refit = b->fitted;
+    for (auto& [name, v] : refit) {
+      for (double& x : v) x += b->stats.offset_c.at(name);
+    }
+  }
+  r.figure = figure(recording, a.baseline_prediction, refit.empty() ? nullptr : &refit, a.before);
   return r;
 }
 
-void write_report(const std::filesystem::path& dir, const DiagnosisReport& report) {
+std::string write_report(const std::filesystem::path& dir, const DiagnosisReport& report) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
@@ -156,7 +177,15 @@ void write_report(const std::filesystem::path& dir, const DiagnosisReport& repor
   }
   core::write_file_atomic(dir / "diagnosis.json", report.json.dump(2) + "\n");
   core::write_file_atomic(dir / "report.md", report.markdown);
-  core::write_file_atomic(dir / "figure.csv", report.figure_csv);
+  try {
+    core::write_figure(report.figure, dir / "figure.png");
+  } catch (const core::Error& e) {
+    // The figure is a view of figure.csv; a missing or failing gnuplot must not lose the
+    // diagnosis. write_figure has written the CSV before it needs gnuplot.
+    if (!std::filesystem::exists(dir / "figure.csv")) throw;
+    return std::string("no figure.png: ") + e.what();
+  }
+  return "";
 }
 
 }  // namespace icedrill::diagnose

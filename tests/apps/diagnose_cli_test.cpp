@@ -21,8 +21,8 @@ std::string series(double shift_after, int n = 400) {
   std::string s = "time_s,bit_c,phase\n";
   for (int i = 0; i < n; ++i) {
     const double t = 0.5 * i;
-    const double v =
-        -115.0 + 0.3 * t + (t >= 100 && t < 150 ? shift_after : 0.0) + 0.02 * (((i * 7919) % 11) - 5);
+    const double v = -115.0 + 0.3 * t + (t >= 100 && t < 150 ? shift_after : 0.0) +
+                     0.02 * (((i * 7919) % 11) - 5);
     s += std::to_string(t) + "," + std::to_string(v) + "," + (t < 160 ? "drill" : "dwell") + "\n";
   }
   return s;

@@ -1,7 +1,7 @@
 // The concealed-effect benchmark of issue 7 run on the LUMPED SURROGATE simulator, not on the
 // DEM engine: 7 effects × 2 magnitudes × 2 noise seeds, 10 nulls, 2 out-of-library effects,
-// scored like examples/concealed/score.sh will be. It takes ~40 s, so it is DISABLED_ (compiled
-// always, run on demand):
+// scored like examples/concealed/score.sh will be. It takes tens of seconds, so it is DISABLED_
+// (compiled always, run on demand):
 //   build/tests/diagnose/icedrill_diagnose_tests --gtest_also_run_disabled_tests
 //       --gtest_filter='*SurrogateBenchmark*'      (one command line)
 // Its last line is the score line; docs/diagnose.md records the figures.

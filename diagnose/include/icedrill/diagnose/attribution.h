@@ -108,7 +108,7 @@ struct Attribution {
   std::vector<CandidateFit> ranked;  // best first
   LocateResult before, after;        // after: against the winner (or the closest)
   HeldOut holdout;
-  std::map<std::string, NoiseModel> noise;  // per sensor, as used for the final scores
+  std::map<std::string, NoiseModel> noise;          // per sensor, as used for the final scores
   std::map<std::string, Ar1PlusWhite> state_space;  // when state_space_noise was used
   std::string simulator;
   int evaluations = 0;

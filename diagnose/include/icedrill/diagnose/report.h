@@ -1,6 +1,6 @@
-// The diagnosis report: diagnosis.json (machine-readable), report.md (for people) and
-// figure.csv (time, recording, baseline, refit, residual and located windows per sensor: the
-// data of the report's figure, to be drawn by the plotting layer once core/plot.h exists).
+// The diagnosis report: diagnosis.json (machine-readable), report.md (for people) and the
+// figure (recording, baseline, refit, residual, located windows per sensor) drawn through the
+// project's plotting layer (core/plot.h) as figure.png, with its data in figure.csv.
 #pragma once
 
 #include <filesystem>
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "icedrill/core/json_io.h"
+#include "icedrill/core/plot.h"
 #include "icedrill/diagnose/attribution.h"
 #include "icedrill/diagnose/locate.h"
 #include "icedrill/diagnose/recording.h"
@@ -17,7 +18,7 @@ namespace icedrill::diagnose {
 struct DiagnosisReport {
   core::Json json;
   std::string markdown;
-  std::string figure_csv;
+  core::Figure figure;
 };
 
 // A locate-only diagnosis (no simulator to re-simulate with): `note` says why.
@@ -27,7 +28,9 @@ DiagnosisReport make_report(const Recording& recording,
 // A full diagnosis.
 DiagnosisReport make_report(const Recording& recording, const Attribution& attribution);
 
-// Writes the three files into `dir` (created if missing), each atomically.
-void write_report(const std::filesystem::path& dir, const DiagnosisReport& report);
+// Writes diagnosis.json, report.md, figure.csv and figure.png into `dir` (created if
+// missing), each atomically. The image needs gnuplot; without it (or if gnuplot fails) the
+// CSV is still written and the returned note says why there is no image ("" when there is).
+std::string write_report(const std::filesystem::path& dir, const DiagnosisReport& report);
 
 }  // namespace icedrill::diagnose
