@@ -110,6 +110,10 @@ std::vector<Segment> segment_mean(const std::vector<double>& x,
   starts.erase(std::unique(starts.begin(), starts.end()), starts.end());
   const Prefix p(x);
   const double penalty = options.penalty_factor * std::log(static_cast<double>(x.size()));
+  // A noise-free residual (e.g. a synthetic recording against itself) has zero variance: keep
+  // a floor of 1e-12 K² (1 µK sd, far below any thermocouple's resolution) so that its exact
+  // steps are still found.
+  long_run_variance = std::max(long_run_variance, 1e-12);
   const std::vector<std::size_t> forced = starts;
   for (std::size_t i = 0; i < forced.size(); ++i) {
     const std::size_t a = forced[i], b = i + 1 < forced.size() ? forced[i + 1] : x.size();
@@ -197,20 +201,31 @@ SensorLocate locate_residual(const std::string& sensor, const std::vector<double
     // Segment, refit the noise on the segments, and segment again while the refit says the
     // long-run variance is larger than the one used: the sequence only grows, so it stops, and
     // an initial under-estimate (short pieces, persistent noise) cannot leave spurious splits.
-    for (int it = 0; it < std::max(1, options.iterations); ++it) {
-      segs = segment_mean(residual, breaks, lrv, options);
+    auto refit_on = [&](const std::vector<Segment>& sg_list) {
       std::vector<std::vector<double>> seg_pieces;
-      for (const auto& sg : segs) {
+      for (const auto& sg : sg_list) {
         seg_pieces.emplace_back(residual.begin() + static_cast<std::ptrdiff_t>(sg.first),
                                 residual.begin() + static_cast<std::ptrdiff_t>(sg.last + 1));
       }
-      NoiseModel refit = fit_noise_pooled(seg_pieces, noise_options);
+      return fit_noise_pooled(seg_pieces, noise_options);
+    };
+    NoiseModel refit;
+    for (int it = 0; it < std::max(1, options.iterations); ++it) {
+      segs = segment_mean(residual, breaks, lrv, options);
+      refit = refit_on(segs);
       const double refit_lrv = refit.long_run_variance();
-      const bool grew = refit_lrv > lrv * 1.05;
-      if (refit_lrv >= lrv) out.noise = std::move(refit);
-      if (!grew) break;
+      if (!(refit_lrv > lrv * 1.05)) break;
       lrv = refit_lrv;
     }
+    // The first pieces can also over-state the noise (pieces straddling a jump that the
+    // trimming missed). Then the final segments' refit is smaller: segment once more with it
+    // and test with the refit on those segments (one step only, so that an under-estimate
+    // cannot feed on itself).
+    if (refit.long_run_variance() < lrv / 1.05) {
+      segs = segment_mean(residual, breaks, refit.long_run_variance(), options);
+      refit = refit_on(segs);
+    }
+    out.noise = refit;
   }
   out.n_eff = out.noise.effective_sample_size(n);
 

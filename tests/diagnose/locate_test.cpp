@@ -92,7 +92,7 @@ TEST(Locate, ReportsTheWindowInItsPhase) {
 
 TEST(Locate, PureAr1NoiseGivesNoWindowsAtTheStatedRate) {
   // alpha = 0.01 per sensor. Measured over 1000 series each (n 300 / 1000, white part
-  // 0.05 K): φ 0: 1.3 % / 0.8 %, φ 0.5: 0.6 / 0.8 %, φ 0.8: 2.2 / 1.1 %, φ 0.95: 7.3 / 2.0 %
+  // 0.05 K): φ 0: 1.7 % / 1.0 %, φ 0.5: 1.2 / 1.2 %, φ 0.8: 2.3 / 1.1 %, φ 0.95: 7.4 / 2.0 %
   // (at n 300 and φ 0.95, n_eff ≈ 8 and the long-run variance is poorly determined):
   // docs/diagnose.md states these.
   core::Rng rng(99);
