@@ -63,7 +63,8 @@ class Steps {
     const fs::path out = dir_ / (out_name.empty() ? "logs/last.out" : out_name);
     const fs::path err = dir_ / "logs" / "last.err";
     const std::string cmd = "cd " + quote(dir_.string()) + " && " + quote(exe_) + " " + args +
-                            " > " + quote(out.string()) + (show ? "" : " 2> " + quote(err.string()));
+                            " > " + quote(out.string()) +
+                            (show ? "" : " 2> " + quote(err.string()));
     const int status = std::system(cmd.c_str());
     if (status != 0) {
       std::string why = show ? "" : core::read_text_file(err);
@@ -114,8 +115,9 @@ void run_demo(const DemoArgs& a) {
   //    ±1 of one factor (others 0) for the −1/0/+1 temperature curves; they are extra lanes of
   //    the same mechanical run and are left out of the fit.
   std::cerr << "demo: design\n";
-  steps.run("design ccd --factors factors.json --alpha rotatable --center 6 --no-randomize -o design.csv",
-            "logs/design.out");
+  steps.run(
+      "design ccd --factors factors.json --alpha rotatable --center 6 --no-randomize -o design.csv",
+      "logs/design.out");
   core::CsvTable design = core::read_csv((dir / "design.csv").string());
   const std::vector<std::string> names{"Kp", "Cp", "Kg", "Cg"};
   std::size_t centre = design.rows.size();
@@ -145,9 +147,11 @@ void run_demo(const DemoArgs& a) {
 
   // 2. The campaign: one mechanical run, the points as lanes.
   std::cerr << "demo: campaign (one mechanical run carrying every design point as a lane)\n";
-  steps.run("campaign --design campaign-design.csv --scenario scenario.json --map map.json -o campaign --threads " +
-                std::to_string(a.threads) + " --json",
-            "logs/campaign.json", true);
+  steps.run(
+      "campaign --design campaign-design.csv --scenario scenario.json --map map.json -o campaign "
+      "--threads " +
+          std::to_string(a.threads) + " --json",
+      "logs/campaign.json", true);
   const core::Json camp = core::parse_json(core::read_text_file(dir / "logs/campaign.json"));
   core::CsvTable results = core::read_csv((dir / "campaign/results.csv").string());
   core::CsvTable ccd = results;
@@ -161,10 +165,10 @@ void run_demo(const DemoArgs& a) {
   std::string fit_text[2];
   const std::string cols[2] = {bit_col, sample_col}, short_name[2] = {"bit", "sample"};
   for (int k = 0; k < 2; ++k)
-    fit_text[k] = steps.run("fit --data ccd-results.csv --factors factors.json --response '" +
-                                cols[k] + "' --reduce backward --deterministic -o " +
-                                short_name[k] + "-model.json",
-                            "fit-" + short_name[k] + ".txt");
+    fit_text[k] =
+        steps.run("fit --data ccd-results.csv --factors factors.json --response '" + cols[k] +
+                      "' --reduce backward --deterministic -o " + short_name[k] + "-model.json",
+                  "fit-" + short_name[k] + ".txt");
 
   // 4. Prediction at the paper's drill steel (K_g 44.19, C_g 544) with the margin and, over
   //    uncertain soil properties, P(ice survives); 5. material ranking.
@@ -186,8 +190,8 @@ void run_demo(const DemoArgs& a) {
       steps.run("plot effects --model " + short_name[k] + "-model.json -o figures/effects-" +
                     short_name[k] + ".png",
                 "logs/plot-effects-" + short_name[k] + ".out");
-      steps.run("plot contour --model " + short_name[k] + "-model.json --x Kp --y Cp -o figures/contour-" +
-                    short_name[k] + "-Kp-Cp.png",
+      steps.run("plot contour --model " + short_name[k] +
+                    "-model.json --x Kp --y Cp -o figures/contour-" + short_name[k] + "-Kp-Cp.png",
                 "logs/plot-contour-" + short_name[k] + ".out");
     } catch (const core::Error& ex) {
       notes.push_back(ex.what());
@@ -195,7 +199,8 @@ void run_demo(const DemoArgs& a) {
   }
   std::vector<std::string> effect_images;
   for (const auto& p : fs::directory_iterator(dir / "figures"))
-    if (p.path().extension() == ".png") effect_images.push_back("figures/" + p.path().filename().string());
+    if (p.path().extension() == ".png")
+      effect_images.push_back("figures/" + p.path().filename().string());
   std::sort(effect_images.begin(), effect_images.end());
 
   // 7. Temperature curves for coded −1/0/+1 of each factor (the journal holds every lane's
@@ -232,11 +237,12 @@ void run_demo(const DemoArgs& a) {
         }
         if (ok) fig.rows.push_back(row);
       }
-      fig.series = {{"coded -1", 0, 1, "lines"}, {"coded 0", 0, 2, "dashed"}, {"coded +1", 0, 3, "lines"}};
+      fig.series = {
+          {"coded -1", 0, 1, "lines"}, {"coded 0", 0, 2, "dashed"}, {"coded +1", 0, 3, "lines"}};
       if (fig.rows.empty()) continue;
-      curve_images.push_back(figure(fig, dir, std::string("curve-") + (k == 0 ? "bit" : "sample") +
-                                                  "-" + names[f] + ".png",
-                                    notes));
+      curve_images.push_back(figure(
+          fig, dir, std::string("curve-") + (k == 0 ? "bit" : "sample") + "-" + names[f] + ".png",
+          notes));
     }
   }
   const std::string centre_lane = plan.groups[0].lane_names.at(std::size_t(plan.rows[centre].lane));
@@ -269,7 +275,8 @@ void run_demo(const DemoArgs& a) {
   const double sample_c = rt.number(crow, rt.column(sample_col));
   std::ostringstream md;
   md << "# icedrill demo report\n\n"
-     << "Everything here was computed by this run of `icedrill demo`" << (a.quick ? " (--quick: a test-length run, numbers not meaningful)" : "")
+     << "Everything here was computed by this run of `icedrill demo`"
+     << (a.quick ? " (--quick: a test-length run, numbers not meaningful)" : "")
      << ": the paper's 4-factor rotatable CCD (30 points, K_p, C_p, K_g, C_g; Table 5 ranges) "
      << "run through the DEM engine with heat on a **reduced** drilling scenario, response "
      << "surfaces fitted to the bit and sample temperatures at the end of drilling (" << tname
@@ -280,13 +287,15 @@ void run_demo(const DemoArgs& a) {
   for (const auto& r : setup.reductions)
     md << "| " << r.what << " | " << r.reference << " | " << r.demo << " | " << r.why << " |\n";
   md << "\nThe numbers below belong to this reduced scenario, not to the paper's rig: they show "
-        "the pipeline, not a validation (docs/validation.md compares the full scenario with the paper).\n\n"
+        "the pipeline, not a validation (docs/validation.md compares the full scenario with the "
+        "paper).\n\n"
      << "## Campaign\n\n"
      << "[campaign-design.csv](campaign-design.csv) = the CCD ([design.csv](design.csv)) plus 8 "
-        "curve points (one factor at coded ±1). Mechanical runs: " << camp["runs"].get<int>()
-     << ", lanes: " << camp["lanes"].get<int>() << " (repeated centre points share a lane), rows: "
-     << camp["rows"].get<int>() << ", wall time " << g(camp["wall_time_s"].get<double>(), 4)
-     << " s on " << a.threads << " threads.\n"
+        "curve points (one factor at coded ±1). Mechanical runs: "
+     << camp["runs"].get<int>() << ", lanes: " << camp["lanes"].get<int>()
+     << " (repeated centre points share a lane), rows: " << camp["rows"].get<int>()
+     << ", wall time " << g(camp["wall_time_s"].get<double>(), 4) << " s on " << a.threads
+     << " threads.\n"
      << "Results: [campaign/results.csv](campaign/results.csv) (all rows, docs/results.md), "
         "[ccd-results.csv](ccd-results.csv) (the 30 CCD rows that were fitted), run file "
         "[campaign/run-000.h5](campaign/run-000.h5).\n\n"
@@ -303,7 +312,8 @@ void run_demo(const DemoArgs& a) {
   md << "## Prediction, margin and P(ice survives)\n\nAt " << at
      << " (the paper's drill steel), threshold −70 °C (the paper's sublimation onset); soil "
         "uncertainty K_p ~ uniform(25.75, 75.25), C_p ~ normal(600, 100):\n\n```\n"
-     << predict_text << "```\n\n## Drill material ranking\n\n```\n" << select_text << "```\n\n"
+     << predict_text << "```\n\n## Drill material ranking\n\n```\n"
+     << select_text << "```\n\n"
      << "## Figures\n\n### Timeline (centre point, lane " << centre_lane << ")\n\n"
      << "Drilling 0–" << tname << " s, then dwell and lift.\n\n"
      << "![timeline](" << tl_img << ")\n\n![ice loss](" << ice_img << ")\n\n"
@@ -341,8 +351,10 @@ void setup_demo_command(CLI::App& root) {
   auto a = std::make_shared<DemoArgs>();
   CLI::App* c = root.add_subcommand(
       "demo", "the embedded default end to end: CCD campaign, fits, prediction, ranking, report");
-  c->add_option("-o,--output", a->out, "folder to write (must be new or empty)")->capture_default_str();
-  c->add_option("--threads,-t", a->threads, "OpenMP threads for the DEM run")->capture_default_str();
+  c->add_option("-o,--output", a->out, "folder to write (must be new or empty)")
+      ->capture_default_str();
+  c->add_option("--threads,-t", a->threads, "OpenMP threads for the DEM run")
+      ->capture_default_str();
   c->add_flag("--json", a->json, "print a JSON summary on stdout");
   c->add_flag("--quick", a->quick, "test-length run (drilling 0.05 s): checks the pipeline only")
       ->group("");

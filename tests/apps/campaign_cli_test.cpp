@@ -63,7 +63,8 @@ const char* kDesign =
 
 struct Case {
   fs::path dir;
-  Case(const std::string& name, const std::string& design = kDesign, const std::string& map = kMap) {
+  Case(const std::string& name, const std::string& design = kDesign,
+       const std::string& map = kMap) {
     dir = itest::temp_dir("campaign-cli-" + name);
     std::ofstream(dir / "scenario.json") << tiny_scenario(dir / "cache").dump(2);
     std::ofstream(dir / "map.json") << map;
@@ -72,8 +73,8 @@ struct Case {
   ~Case() { fs::remove_all(dir); }
   std::string args(const std::string& out, const std::string& extra = "") const {
     return "campaign --design '" + (dir / "design.csv").string() + "' --scenario '" +
-           (dir / "scenario.json").string() + "' --map '" + (dir / "map.json").string() +
-           "' -o '" + (dir / out).string() + "' " + extra;
+           (dir / "scenario.json").string() + "' --map '" + (dir / "map.json").string() + "' -o '" +
+           (dir / out).string() + "' " + extra;
   }
 };
 

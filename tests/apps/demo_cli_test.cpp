@@ -3,9 +3,9 @@
 // and the report carries real numbers taken from them.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <regex>
 
 #include "icedrill/core/csv.h"
 #include "icedrill/core/json_io.h"
@@ -21,12 +21,12 @@ TEST(DemoCli, QuickDemoWritesTheReportAndItsFiles) {
   const auto r = itest::run_cli("demo --quick --threads 1 --json -o '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto sum = core::parse_json(r.out);
-  EXPECT_EQ(sum["campaign"]["runs"].get<int>(), 1);  // the whole CCD is one mechanical run
+  EXPECT_EQ(sum["campaign"]["runs"].get<int>(), 1);   // the whole CCD is one mechanical run
   EXPECT_EQ(sum["campaign"]["rows"].get<int>(), 38);  // 30 CCD rows + 8 curve rows
-  for (const char* f : {"report.md", "scenario.json", "design.csv", "campaign/results.csv",
-                        "campaign/run-000.h5", "ccd-results.csv", "bit-model.json",
-                        "sample-model.json", "fit-bit.txt", "fit-sample.txt", "predict.txt",
-                        "select.txt"})
+  for (const char* f :
+       {"report.md", "scenario.json", "design.csv", "campaign/results.csv", "campaign/run-000.h5",
+        "ccd-results.csv", "bit-model.json", "sample-model.json", "fit-bit.txt", "fit-sample.txt",
+        "predict.txt", "select.txt"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   const auto ccd = core::read_csv((dir / "ccd-results.csv").string());
   EXPECT_EQ(ccd.rows.size(), 30u);
@@ -42,7 +42,9 @@ TEST(DemoCli, QuickDemoWritesTheReportAndItsFiles) {
   EXPECT_NE(report.find(b), std::string::npos) << b;
   EXPECT_NE(report.find("margin"), std::string::npos);
   EXPECT_NE(report.find("P(T"), std::string::npos);  // predict's exceedance / survival lines
-  EXPECT_NE(report.find("Ti-6Al-4V"), std::string::npos);  // the ranking names materials
+  std::string lower = report;
+  for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  EXPECT_NE(lower.find("ti-6al-4v"), std::string::npos);  // the ranking names materials
   // Figures, when gnuplot is there (the CSV beside each is written either way).
   EXPECT_TRUE(fs::exists(dir / "figures" / "timeline-ice-loss.csv"));
   EXPECT_TRUE(fs::exists(dir / "figures" / "curve-bit-Kp.csv"));

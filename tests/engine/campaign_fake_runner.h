@@ -7,6 +7,7 @@
 #include <cmath>
 #include <thread>
 
+#include "icedrill/core/atomic_file.h"
 #include "icedrill/engine/campaign/campaign.h"
 #include "icedrill/engine/campaign/parameter_map.h"
 
@@ -55,6 +56,8 @@ class FakeRunner : public engine::campaign::GroupRunner {
       l.ice_lost_kg = 1e-9 * k;
       r.lanes.push_back(l);
     }
+    // Stands in for the run file (the campaign counts a run as done only when it exists).
+    core::write_file_atomic(spec.h5_path, "fake run file (test double)\n");
     return r;
   }
 };

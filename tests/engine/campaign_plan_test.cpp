@@ -120,7 +120,8 @@ TEST(CampaignPlan, PaperCcdIsOneMechanicalRun) {
   for (int i = 0; i < 16; ++i)
     row("factorial", i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1, i & 8 ? 1 : -1);
   for (int k = 0; k < 4; ++k)
-    for (int s : {-2, 2}) row("axial", k == 0 ? s : 0, k == 1 ? s : 0, k == 2 ? s : 0, k == 3 ? s : 0);
+    for (int s : {-2, 2})
+      row("axial", k == 0 ? s : 0, k == 1 ? s : 0, k == 2 ? s : 0, k == 3 ? s : 0);
   for (int i = 0; i < 6; ++i) row("center", 0, 0, 0, 0);
   core::Json map = core::Json::parse(R"({"schema_version": 1, "bindings": {
       "Kp": "materials.soil.thermal_conductivity", "Cp": "materials.soil.specific_heat",

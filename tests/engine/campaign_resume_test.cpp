@@ -40,14 +40,14 @@ const char* kMap = R"({"schema_version": 1, "bindings": {
   "Kp": "materials.soil.thermal_conductivity", "Cg": "materials.drill.specific_heat",
   "rpm": "protocol.rpm"}})";
 
-// Eight mechanical runs (every rpm differs), two lanes each.
+// Sixteen mechanical runs (every rpm differs), one lane each; with 2 seed replicates, 18.
 std::string design() {
   std::string d = "std_order,run_order,block,point_type,Kp,Cg,rpm\n";
   for (int i = 0; i < 16; ++i) {
     const int n = i + 1;
     d += std::to_string(n) + "," + std::to_string(n) + ",1," + (i == 15 ? "center" : "factorial") +
          "," + (i % 2 ? "90" : "10") + "," + std::to_string(400 + 25 * i) + "," +
-         std::to_string(100 + 20 * (i / 2)) + "\n";
+         std::to_string(100 + 10 * i) + "\n";
   }
   return d;
 }
@@ -70,14 +70,20 @@ TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
   std::ofstream(dir / "map.json") << kMap;
   std::ofstream(dir / "design.csv") << design();
 
+  // The uninterrupted reference, timed: 18 runs of 30 ms each plus the journal's fsyncs.
   itest::FakeRunner reference_runner;
+  reference_runner.sleep_ms = 30;
+  const auto t0 = std::chrono::steady_clock::now();
   engine::campaign::run_campaign(options(dir, "uninterrupted"), reference_runner);
-  ASSERT_EQ(reference_runner.calls, 10);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(reference_runner.calls, 18);
+  const double per_run = wall / 18;
   const std::string expected = itest::slurp(dir / "uninterrupted" / "results.csv");
 
-  // 10 runs × 30 ms ≈ 300 ms of work; each attempt is killed at a moment drawn uniformly in
-  // [0, 60] ms after its start (about one run's worth of progress), so six kills land inside
-  // the campaign, in runs, between runs and in journal writes. Seeded: the same draws each time.
+  // Each attempt is killed at a moment drawn uniformly in [1.5, 2.5] run times after its
+  // start: it finishes one or two runs for good and is killed inside the next one or in a
+  // journal write; six attempts do at most 15 of the 18 runs, so every kill lands inside the
+  // campaign. Seeded: the same draws every time.
   core::Rng rng(20261213);
   int kills = 0;
   for (int attempt = 0; attempt < 40 && kills < 6; ++attempt) {
@@ -96,7 +102,7 @@ TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
       }
       ::_exit(code);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(rng.below(60000)));
+    std::this_thread::sleep_for(std::chrono::duration<double>(per_run * rng.uniform(1.5, 2.5)));
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
@@ -114,8 +120,9 @@ TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
   opt.resume = true;
   itest::FakeRunner last;
   const auto sum = engine::campaign::run_campaign(opt, last);
-  EXPECT_LT(last.calls, 10);  // earlier, killed attempts finished some runs for good
-  EXPECT_EQ(sum.runs, 10);
+  EXPECT_LT(last.calls, 18);  // earlier, killed attempts finished some runs for good
+  EXPECT_GT(last.calls, 0);   // and the kills came before the end
+  EXPECT_EQ(sum.runs, 18);
   EXPECT_EQ(itest::slurp(dir / "killed" / "results.csv"), expected);
   fs::remove_all(dir);
 }

@@ -53,7 +53,9 @@ std::string run_name(int id) {
   return b;
 }
 
-core::Json num_json(double v) { return std::isfinite(v) ? core::Json(v) : core::Json(nullptr); }
+core::Json num_json(double v) {
+  return std::isfinite(v) ? core::Json(v) : core::Json(nullptr);
+}
 double json_num(const core::Json& j) {
   return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
@@ -171,15 +173,16 @@ CampaignPlan plan_campaign(const CampaignOptions& opt) {
   plan.map = read_parameter_map(opt.map_path);
   check_against_scenario(plan.map, plan.scenario, opt.map_path, ssrc);
   if (opt.replicate_seeds < 0 || opt.replicate_seeds > 1000)
-    throw core::InputError("--replicate-seeds " + std::to_string(opt.replicate_seeds) +
-                               " is out of range",
-                           "command line", "give 0 .. 1000");
+    throw core::InputError(
+        "--replicate-seeds " + std::to_string(opt.replicate_seeds) + " is out of range",
+        "command line", "give 0 .. 1000");
 
   const std::string design_text = core::read_text_file(opt.design_path);
   plan.design = core::parse_csv(design_text, opt.design_path);
   const auto& design = plan.design;
   if (design.rows.empty())
-    throw core::InputError("the design has no rows", opt.design_path, "make one with icedrill design");
+    throw core::InputError("the design has no rows", opt.design_path,
+                           "make one with icedrill design");
   for (const auto& h : design.header)
     if (h == "bed_seed" || h == "mechanical_run")
       throw core::InputError("the design has a column named '" + h + "', which results.csv adds",
@@ -281,7 +284,8 @@ CampaignPlan plan_campaign(const CampaignOptions& opt) {
       lane_sets.emplace_back();
     }
     const int gi = it->second;
-    auto [lt, lfresh] = lane_of[std::size_t(gi)].emplace(therm.dump(), int(lane_sets[std::size_t(gi)].size()));
+    auto [lt, lfresh] =
+        lane_of[std::size_t(gi)].emplace(therm.dump(), int(lane_sets[std::size_t(gi)].size()));
     if (lfresh) {
       char name[16];
       std::snprintf(name, sizeof name, "L%03d", lt->second);
@@ -306,7 +310,8 @@ CampaignPlan plan_campaign(const CampaignOptions& opt) {
     const Scenario sc = parse_scenario(spec.scenario, opt.scenario_path);
     for (double t : plan.map.times_s)
       if (t > sc.duration() + 1e-9)
-        throw core::InputError("response time " + num_name(t) + " s is after the end of the protocol (" +
+        throw core::InputError("response time " + num_name(t) +
+                                   " s is after the end of the protocol (" +
                                    num_name(sc.duration()) + " s)",
                                opt.map_path + ": times_s", "choose times within the protocol");
   }
@@ -338,8 +343,8 @@ std::string results_csv(const CampaignPlan& plan, const std::vector<GroupResult>
 }
 
 core::Json CampaignSummary::to_json() const {
-  return {{"runs", runs},   {"runs_resumed", runs_resumed}, {"lanes", lanes},
-          {"rows", rows},   {"wall_time_s", wall_time_s},   {"results", results_path}};
+  return {{"runs", runs}, {"runs_resumed", runs_resumed}, {"lanes", lanes},
+          {"rows", rows}, {"wall_time_s", wall_time_s},   {"results", results_path}};
 }
 
 CampaignSummary run_campaign(const CampaignOptions& opt, GroupRunner& runner) {
@@ -373,8 +378,8 @@ CampaignSummary run_campaign(const CampaignOptions& opt, GroupRunner& runner) {
   }
   fs::create_directories(dir / "runs", ec);
   if (ec)
-    throw core::InputError("cannot create " + (dir / "runs").string() + ": " + ec.message(),
-                           "-o", "choose a writable folder");
+    throw core::InputError("cannot create " + (dir / "runs").string() + ": " + ec.message(), "-o",
+                           "choose a writable folder");
   if (!have_manifest) core::write_file_atomic(manifest_path, plan.manifest().dump(2) + "\n");
 
   CampaignSummary sum;
@@ -385,7 +390,8 @@ CampaignSummary run_campaign(const CampaignOptions& opt, GroupRunner& runner) {
   std::vector<bool> done(plan.groups.size(), false);
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
     const fs::path journal = dir / "runs" / (run_name(int(g)) + ".json");
-    if (fs::exists(plan.groups[g].h5_path, ec) && load_result(journal, plan.groups[g], results[g])) {
+    if (fs::exists(plan.groups[g].h5_path, ec) &&
+        load_result(journal, plan.groups[g], results[g])) {
       done[g] = true;
       ++sum.runs_resumed;
     }

@@ -46,7 +46,8 @@ std::vector<std::vector<double>> read_lane_series(const std::string& h5_path,
   std::vector<std::vector<double>> out;
   try {
     out.push_back(read_vector(file, "/heat/time_s", h5_path));
-    for (const auto& c : columns) out.push_back(read_vector(file, "/heat/lanes/" + lane + "/" + c, h5_path));
+    for (const auto& c : columns)
+      out.push_back(read_vector(file, "/heat/lanes/" + lane + "/" + c, h5_path));
   } catch (const core::Error& e) {
     H5Fclose(file);
     throw core::InputError(e.what(), h5_path, "check the lane and column names (docs/heat.md)");

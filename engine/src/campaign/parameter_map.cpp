@@ -14,11 +14,15 @@ namespace icedrill::engine::campaign {
 namespace {
 
 // Same lists as the heat side's lane rule (engine/src/heat/heat_config.cpp): keep in step.
-constexpr const char* kThermalMaterialKeys[] = {
-    "thermal_conductivity", "specific_heat", "initial_temperature_c", "moisture_content",
-    "emissivity",           "k_model",       "cp_model"};
-constexpr const char* kSharedHeatKeys[] = {"enabled", "lanes", "thermal_dt_s", "probe_interval_s",
-                                           "stability_safety", "sample", "drill"};
+constexpr const char* kThermalMaterialKeys[] = {"thermal_conductivity",
+                                                "specific_heat",
+                                                "initial_temperature_c",
+                                                "moisture_content",
+                                                "emissivity",
+                                                "k_model",
+                                                "cp_model"};
+constexpr const char* kSharedHeatKeys[] = {
+    "enabled", "lanes", "thermal_dt_s", "probe_interval_s", "stability_safety", "sample", "drill"};
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -35,14 +39,22 @@ struct Range {
 
 // Physical bounds by the last component of a path (SI, or °C where the key says _c).
 constexpr Range kRanges[] = {
-    {"thermal_conductivity", 0.0, 1e4, true},  {"specific_heat", 0.0, 1e5, true},
-    {"density", 0.0, 1e5, true},               {"shear_modulus", 0.0, 1e13, true},
-    {"youngs_modulus", 0.0, 1e13, true},       {"real_shear_modulus", 0.0, 1e13, true},
-    {"real_youngs_modulus", 0.0, 1e13, true},  {"poisson_ratio", -1.0, 0.5, true},
-    {"friction", 0.0, 10.0, false},            {"rolling_friction", 0.0, 10.0, false},
-    {"restitution", 0.0, 1.0, true},           {"moisture_content", 0.0, 1.0, false},
-    {"emissivity", 0.0, 1.0, false},           {"initial_temperature_c", -273.15, 2000.0, true},
-    {"rpm", 0.0, 1e5, true},                   {"feed_mm_per_min", 0.0, 1e6, true},
+    {"thermal_conductivity", 0.0, 1e4, true},
+    {"specific_heat", 0.0, 1e5, true},
+    {"density", 0.0, 1e5, true},
+    {"shear_modulus", 0.0, 1e13, true},
+    {"youngs_modulus", 0.0, 1e13, true},
+    {"real_shear_modulus", 0.0, 1e13, true},
+    {"real_youngs_modulus", 0.0, 1e13, true},
+    {"poisson_ratio", -1.0, 0.5, true},
+    {"friction", 0.0, 10.0, false},
+    {"rolling_friction", 0.0, 10.0, false},
+    {"restitution", 0.0, 1.0, true},
+    {"moisture_content", 0.0, 1.0, false},
+    {"emissivity", 0.0, 1.0, false},
+    {"initial_temperature_c", -273.15, 2000.0, true},
+    {"rpm", 0.0, 1e5, true},
+    {"feed_mm_per_min", 0.0, 1e6, true},
 };
 
 }  // namespace
@@ -63,7 +75,8 @@ core::Json ParameterMap::to_json() const {
   core::Json j;
   j["schema_version"] = kMapSchemaVersion;
   core::Json b = core::Json::object();
-  for (const auto& x : bindings) b[x.factor] = {{"path", x.path}, {"scale", x.scale}, {"offset", x.offset}};
+  for (const auto& x : bindings)
+    b[x.factor] = {{"path", x.path}, {"scale", x.scale}, {"offset", x.offset}};
   j["bindings"] = b;
   j["times_s"] = times_s;
   j["seed_path"] = seed_path;
@@ -79,8 +92,9 @@ ParameterMap parse_parameter_map(const core::Json& doc, const std::string& sourc
   ParameterMap map;
   const core::Json& b = core::require(doc, "bindings", source);
   if (!b.is_object() || b.empty())
-    throw core::InputError("\"bindings\" must be a non-empty object {factor: path or {path, scale, offset}}",
-                           source, "see docs/campaign.md");
+    throw core::InputError(
+        "\"bindings\" must be a non-empty object {factor: path or {path, scale, offset}}", source,
+        "see docs/campaign.md");
   std::set<std::string> paths;
   for (auto it = b.begin(); it != b.end(); ++it) {
     const std::string where = source + ": bindings." + it.key();
@@ -149,21 +163,22 @@ void check_against_scenario(const ParameterMap& map, const core::Json& scenario,
   for (const auto& b : map.bindings) {
     const core::Json* v = find_dotted(scenario, b.path);
     if (v == nullptr)
-      throw core::InputError(
-          "factor '" + b.factor + "' is bound to '" + b.path + "', which " + scenario_source +
-              " does not have",
-          map_source + ": bindings." + b.factor,
-          "bind an existing numeric scenario parameter (docs/scenario.md), or add it to the scenario");
-    if (!v->is_number())
-      throw core::InputError("scenario parameter '" + b.path + "' is " + v->dump() + ", not a number",
+      throw core::InputError("factor '" + b.factor + "' is bound to '" + b.path + "', which " +
+                                 scenario_source + " does not have",
                              map_source + ": bindings." + b.factor,
-                             "bind a numeric parameter");
+                             "bind an existing numeric scenario parameter (docs/scenario.md), or "
+                             "add it to the scenario");
+    if (!v->is_number())
+      throw core::InputError(
+          "scenario parameter '" + b.path + "' is " + v->dump() + ", not a number",
+          map_source + ": bindings." + b.factor, "bind a numeric parameter");
   }
 }
 
 void check_physical_range(const std::string& path, double value, const std::string& where) {
   if (!std::isfinite(value))
-    throw core::InputError(path + " = " + fmt(value) + " is not finite", where, "give a finite value");
+    throw core::InputError(path + " = " + fmt(value) + " is not finite", where,
+                           "give a finite value");
   const auto parts = core::split(path, '.');
   const std::string& key = parts.back();
   for (const auto& r : kRanges) {

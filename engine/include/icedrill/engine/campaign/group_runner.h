@@ -11,11 +11,11 @@
 namespace icedrill::engine::campaign {
 
 struct GroupSpec {
-  int id = 0;                 // mechanical run number (0-based)
-  core::Json scenario;        // the whole scenario, heat.lanes filled in
+  int id = 0;           // mechanical run number (0-based)
+  core::Json scenario;  // the whole scenario, heat.lanes filled in
   std::vector<std::string> lane_names;
   std::string scenario_source;  // original file (relative paths, messages)
-  std::string h5_path;          // where the run file goes (final name; written atomically)
+  std::string h5_path;          // the run file the runner writes (final name; atomically)
 };
 
 struct LaneSeries {

@@ -25,7 +25,7 @@ struct Binding {
 
 struct ParameterMap {
   std::vector<Binding> bindings;
-  std::vector<double> times_s{80.0};  // response times for bit_c@Ts / sample_c@Ts
+  std::vector<double> times_s{80.0};   // response times for bit_c@Ts / sample_c@Ts
   std::string seed_path = "bed.seed";  // what --replicate-seeds varies
   core::Json to_json() const;
 };
