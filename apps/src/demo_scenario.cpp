@@ -39,7 +39,8 @@ DemoSetup demo_setup(bool quick) {
     ph[0]["duration_s"] = 0.05;
     ph[1]["duration_s"] = 0.02;
     ph[2]["height_mm"] = 0.5;
-    d.scenario["bed"]["depth_mm"] = 8;
+    d.scenario["bed"]["depth_mm"] = 12;
+    d.scenario["protocol"]["feed_mm_per_min"] = 12000;  // 10 mm in 0.05 s: the bit is in the bed
     d.scenario["heat"]["probe_interval_s"] = 0.005;
     d.scenario["heat"]["thermal_dt_s"] = 0.001;
     d.scenario["output"]["series_interval_s"] = 0.005;
@@ -70,7 +71,7 @@ DemoSetup demo_setup(bool quick) {
   const std::string drill_s = quick ? "0.05 s" : "4 s";
   d.reductions = {
       {"particles", "≈ 18,700 spheres (45 mm bucket, 90 mm deep)",
-       quick ? "a few hundred (30 mm bucket, 8 mm deep)" : "≈ 1,500 (30 mm bucket, 24 mm deep)",
+       quick ? "a few hundred (30 mm bucket, 12 mm deep)" : "≈ 1,500 (30 mm bucket, 24 mm deep)",
        "particle count sets the cost per step"},
       {"particle radii", "0.8–1.0 mm near the drill, 1.2–1.5 mm beyond 17.5 mm",
        "1.2–1.4 mm within 10 mm, 1.6–1.9 mm beyond", "fewer, larger spheres; longer stable step"},
