@@ -80,7 +80,8 @@ DemoSetup demo_setup(bool quick) {
       {"drill", "25 mm auger, 15 mm shaft, 10 mm pitch, 150 mm, 30 elements",
        "12 mm auger, 7 mm shaft, 6 mm pitch, 50 mm, 10 elements", "fits the smaller bucket"},
       {"protocol", "200 rpm, 40 mm/min, 80 s drilling (53 mm), 1 s dwell, 60 mm lift",
-       "200 rpm, 240 mm/min, " + drill_s + " drilling, then dwell and lift (shortened)",
+       std::string(quick ? "200 rpm, 12000 mm/min, " : "200 rpm, 240 mm/min, ") + drill_s +
+           " drilling, then dwell and lift (shortened)",
        "duration sets the number of steps; the feed keeps a useful depth"},
       {"response time", "80 s (end of drilling)", "end of drilling (" + drill_s + ")",
        "the responses are read at the same stage of the protocol"},
