@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -118,14 +119,27 @@ TEST(CampaignCli, RunsTheDesignAsLanesOfMechanicalRuns) {
 }
 
 TEST(CampaignCli, KillNineAndResumeGivesTheSameResults) {
-  Case c("kill");
-  const auto t0 = std::chrono::steady_clock::now();
+  // Eight mechanical runs (eight rpm levels), one lane each.
+  std::string design = "std_order,run_order,block,point_type,Kp,Cg,rpm\n";
+  for (int i = 0; i < 8; ++i)
+    design += std::to_string(i + 1) + "," + std::to_string(i + 1) + ",1,factorial," +
+              (i % 2 ? "150" : "50") + ",5," + std::to_string(200 + 25 * i) + "\n";
+  Case c("kill", design);
   const auto full = run_cli(c.args("full", "-q"));
   ASSERT_EQ(full.exit_code, 0) << full.err;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string expected = itest::slurp(c.dir / "full" / "results.csv");
-  // Kill at moments drawn uniformly in [0, wall/3] after each start (the bed is cached by now,
-  // so an attempt costs less than the first run did): six kills land mid-campaign.
+  // One run's wall time (the median of the journal's; the first also settled the bed, which is
+  // cached from then on). Each attempt is killed at 0.4-1.2 run times after its start, so six
+  // attempts do at most 7.2 of the 8 runs: every kill lands inside the campaign.
+  std::vector<double> walls;
+  for (int g = 0; g < 8; ++g) {
+    char name[32];
+    std::snprintf(name, sizeof name, "run-%03d.json", g);
+    walls.push_back(core::read_json_file((c.dir / "full" / "runs" / name).string())["wall_time_s"]
+                        .get<double>());
+  }
+  std::sort(walls.begin(), walls.end());
+  const double per_run = walls[4];
   core::Rng rng(7);
   int kills = 0;
   for (int attempt = 0; attempt < 30 && kills < 6; ++attempt) {
@@ -141,7 +155,7 @@ TEST(CampaignCli, KillNineAndResumeGivesTheSameResults) {
               "-o", (d + "/killed").c_str(), "--resume", static_cast<char*>(nullptr));
       ::_exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::duration<double>(rng.uniform(0.0, wall / 3)));
+    std::this_thread::sleep_for(std::chrono::duration<double>(per_run * rng.uniform(0.4, 1.2)));
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);

@@ -307,5 +307,7 @@ TEST(CampaignMap, ValueAtInterpolatesLinearly) {
   const std::vector<double> t{0, 1, 2}, y{0, 10, 30};
   EXPECT_DOUBLE_EQ(engine::campaign::value_at(t, y, 1.5, "x"), 20.0);
   EXPECT_DOUBLE_EQ(engine::campaign::value_at(t, y, 2.0, "x"), 30.0);
-  EXPECT_THROW(engine::campaign::value_at(t, y, 2.5, "x"), core::InputError);
+  // Half a probe interval past the last record still reads the last value; beyond, an error.
+  EXPECT_DOUBLE_EQ(engine::campaign::value_at(t, y, 2.4, "x"), 30.0);
+  EXPECT_THROW(engine::campaign::value_at(t, y, 2.6, "x"), core::InputError);
 }

@@ -2,6 +2,7 @@
 // journal and the results table.
 #include "icedrill/engine/campaign/campaign.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -126,10 +127,11 @@ double value_at(const std::vector<double>& t, const std::vector<double>& y, doub
                 const std::string& what) {
   if (t.empty() || t.size() != y.size())
     throw core::InternalError(what + ": the run recorded no probe series");
-  // Probe records fall on the thermal step grid, so the last one may sit a fraction of a
-  // probe interval before the end: accept a time up to 1e-6 s past it (far below any
-  // thermal time scale here) and take the last value.
-  const double eps = 1e-6;
+  // Probe records fall on the thermal step grid (a whole number of mechanical steps), so the
+  // last one may sit up to a thermal step before the protocol's end: accept a time up to half
+  // a probe interval past it (and 1e-6 s at least) and take the last value there.
+  const double spacing = t.size() >= 2 ? t[t.size() - 1] - t[t.size() - 2] : 0.0;
+  const double eps = std::max(1e-6, 0.5 * spacing);
   if (at < t.front() - eps || at > t.back() + eps)
     throw core::InputError(what + ": time " + num_name(at) + " s is outside the recorded " +
                                num_name(t.front()) + " .. " + num_name(t.back()) + " s",
