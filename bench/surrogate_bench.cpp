@@ -67,7 +67,8 @@ void BM_FitWithRunChecks_30x15(benchmark::State& state) {
 BENCHMARK(BM_FitWithRunChecks_30x15)->Unit(benchmark::kMicrosecond);
 
 void BM_PredictBatch(benchmark::State& state) {
-  const sg::Model m = sg::ResponseSurfaceFit(ccd_data(), sg::terms_of_order("quadratic", 4)).model();
+  const sg::Model m =
+      sg::ResponseSurfaceFit(ccd_data(), sg::terms_of_order("quadratic", 4)).model();
   const Eigen::Index n = state.range(0);
   icedrill::core::Rng rng(11);
   Eigen::MatrixXd pts(n, 4);

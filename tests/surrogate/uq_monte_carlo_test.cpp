@@ -9,8 +9,8 @@
 using namespace icedrill;
 using namespace icedrill::surrogate::uq;
 
-// y1 = 2 x1 − 3 x2 with x1 ~ U(0, 1), x2 ~ N(1, 0.5): mean 2·0.5 − 3·1 = −2, variance 4/12 + 9·0.25 = 2.5833;
-// y2 = x1 < 0.3 (as 0/1): its mean is P(x1 < 0.3) = 0.3.
+// y1 = 2 x1 − 3 x2 with x1 ~ U(0, 1), x2 ~ N(1, 0.5): mean 2·0.5 − 3·1 = −2, variance 4/12 + 9·0.25
+// = 2.5833; y2 = x1 < 0.3 (as 0/1): its mean is P(x1 < 0.3) = 0.3.
 TEST(UqMonteCarlo, LinearModelMomentsAndProbabilities) {
   const std::vector<FactorDistribution> in = {{"x1", Distribution::uniform(0, 1)},
                                               {"x2", Distribution::normal(1, 0.5)}};
