@@ -115,7 +115,7 @@ struct PredictExtension {
   bool margin_flag = false;  // --margin
   void add_options(CLI::App& cmd);
   Threshold threshold() const { return resolve_threshold(margin); }
-  // Batch CSV keeps docs/model.md's columns unless a threshold is asked for (--threshold-c,
+  // Batch CSV keeps docs/surrogate.md's columns unless a threshold is asked for (--threshold-c,
   // --ice-loss or --margin); then the margin columns follow.
   bool csv_margin() const {
     return margin_flag || margin.threshold_c.has_value() || !margin.ice_loss.empty();

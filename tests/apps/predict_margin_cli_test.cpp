@@ -205,7 +205,7 @@ TEST_F(PredictMarginCli, BatchCsvWithMarginsAndOutOfRegionFlags) {
   EXPECT_EQ(t.rows[1][t.column("sample_c@80s:outside_region")], "1");  // Kg = 100 > 50
   EXPECT_EQ(t.rows[1][t.column("bit_c@80s:outside_region")], "1");
   EXPECT_EQ(t.rows[0][t.column("id")], "a");
-  // Without a threshold option the CSV keeps docs/model.md's columns; --margin adds them with
+  // Without a threshold option the CSV keeps docs/surrogate.md's columns; --margin adds them with
   // the default −70 °C.
   const auto plain =
       run_cli(cat("predict --model ", p("sample.json"), " --data ", p("points.csv")));
