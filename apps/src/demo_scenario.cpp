@@ -24,16 +24,16 @@ DemoSetup demo_setup(bool quick) {
     },
     "drill": {"geometry": "auger", "outer_diameter_mm": 12, "shaft_diameter_mm": 7,
               "pitch_mm": 6, "length_mm": 50, "elements": 10},
-    "protocol": {"rpm": 200, "feed_mm_per_min": 240,
-                 "phases": [{"type": "drill", "duration_s": 4},
-                            {"type": "dwell", "duration_s": 1},
-                            {"type": "lift", "height_mm": 20, "speed_mm_per_min": 1200}]},
+    "protocol": {"rpm": 200, "feed_mm_per_min": 480,
+                 "phases": [{"type": "drill", "duration_s": 2},
+                            {"type": "dwell", "duration_s": 0.5},
+                            {"type": "lift", "height_mm": 20, "speed_mm_per_min": 2400}]},
     "environment": {"preset": "lunar"},
     "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial", "ice"],
              "thermal_dt_s": 0.002, "probe_interval_s": 0.02},
     "output": {"series_interval_s": 0.02, "snapshot_interval_s": 0}
   })json");
-  d.response_time_s = 4.0;
+  d.response_time_s = 2.0;
   if (quick) {
     auto& ph = d.scenario["protocol"]["phases"];
     ph[0]["duration_s"] = 0.05;
@@ -68,7 +68,7 @@ DemoSetup demo_setup(bool quick) {
                  "Kg": "materials.drill.thermal_conductivity", "Cg": "materials.drill.specific_heat"}
   })json");
   d.map["times_s"] = {d.response_time_s};
-  const std::string drill_s = quick ? "0.05 s" : "4 s";
+  const std::string drill_s = quick ? "0.05 s" : "2 s";
   d.reductions = {
       {"particles", "≈ 18,700 spheres (45 mm bucket, 90 mm deep)",
        quick ? "a few hundred (30 mm bucket, 12 mm deep)" : "≈ 1,500 (30 mm bucket, 24 mm deep)",
@@ -80,7 +80,7 @@ DemoSetup demo_setup(bool quick) {
       {"drill", "25 mm auger, 15 mm shaft, 10 mm pitch, 150 mm, 30 elements",
        "12 mm auger, 7 mm shaft, 6 mm pitch, 50 mm, 10 elements", "fits the smaller bucket"},
       {"protocol", "200 rpm, 40 mm/min, 80 s drilling (53 mm), 1 s dwell, 60 mm lift",
-       std::string(quick ? "200 rpm, 12000 mm/min, " : "200 rpm, 240 mm/min, ") + drill_s +
+       std::string(quick ? "200 rpm, 12000 mm/min, " : "200 rpm, 480 mm/min, ") + drill_s +
            " drilling, then dwell and lift (shortened)",
        "duration sets the number of steps; the feed keeps a useful depth"},
       {"response time", "80 s (end of drilling)", "end of drilling (" + drill_s + ")",
