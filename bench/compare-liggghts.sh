@@ -2,15 +2,19 @@
 # icedrill vs LIGGGHTS 3.8 on the same particles, contact law, materials, step, skin and
 # step count, one core each:
 #   (a) the settled reference bed (~18.7k spheres) at rest in the bucket with its walls;
-#   (b) the auger plunging into the same bed (10,000 steps).
+#   (b) the auger plunging into the same bed (40,000 steps, 18 mm), run by icedrill twice:
+#       as is, and with the far field frozen (bed.freeze), which counts for the speed only
+#       if its drill torque stays within 5 % of the unfrozen run's.
 # Both codes start from the bed that icedrill settled and exported as a LIGGGHTS data file
 # (velocities zero, no contact history). Prints physics checksums (mean coordination number,
-# total kinetic energy, drill torque in (b)) with their relative differences, then the
-# speed lines; the last line is case (a), the line before it case (b):
+# total kinetic energy, drill torque in (b): the mean over the last 20,000 steps) with their
+# relative differences, then the speed lines; the last line is case (a), the line before it
+# case (b):
 #   icedrill=<particle-steps/s> liggghts=<particle-steps/s> ratio=<icedrill/liggghts>
 # Particle-steps/s = all particles × steps / time of the stepping loop. The time is the CPU
 # time of the loop (the machine is shared; for a single-threaded run CPU time is the time
-# the core spent on it); wall-clock figures are printed beside them.
+# the core spent on it); wall-clock figures are printed beside them, with the 1 → 2 thread
+# speed-up of icedrill's loop.
 # Usage: bench/compare-liggghts.sh [work-folder]   (ICEDRILL=path/to/icedrill to override)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -21,6 +25,13 @@ mkdir -p "$work"
 cd "$work"
 cp "$here"/liggghts/case_bed.json "$here"/liggghts/case_drill.json "$here"/liggghts/in.bed \
    "$here"/liggghts/in.drill .
+# (b) with the far field frozen: the same scenario plus bed.freeze (the bed cache ignores it).
+python3 - <<'PY'
+import json
+d = json.load(open("case_drill.json"))
+d["bed"]["freeze"] = {"enabled": True, "radius_mm": 20.0, "below_mm": 10.0}
+json.dump(d, open("case_drill_frozen.json", "w"), indent=1)
+PY
 
 # Export (settles the bed once; both cases share it through the bed cache).
 "$ICEDRILL" simulate -s case_bed.json --export-liggghts a --threads 2 > /dev/null
@@ -34,28 +45,52 @@ cpu_of() {  # CPU seconds (user+sys) of a command; its stdout goes to $1
   python3 -c "import sys; u,s=open('cpu.tmp').read().split()[-2:]; print(float(u)+float(s))"
 }
 
-run_case() {  # case-dir scenario input steps threads
+run_case() {  # case-dir scenario input steps [extra liggghts vars...]
   local dir=$1 scen=$2 input=$3 steps=$4
+  shift 4
   ( cd "$dir"
     # LIGGGHTS: loop CPU = CPU(run N) − CPU(run 0) (setup: reading data, mesh, lists).
-    c0=$(cpu_of lig0.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps 0)
-    c1=$(cpu_of lig.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps "$steps")
+    c0=$(cpu_of lig0.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps 0 "$@")
+    c1=$(cpu_of lig.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps "$steps" "$@")
     echo "$c0 $c1" > lig.cpu )
   # icedrill from the work folder, where the bed cache (.icedrill-cache) is.
-  "$ICEDRILL" simulate -s "$scen" -o "$dir/run1.h5" --threads 1 --json > "$dir/ice1.json"
+  "$ICEDRILL" simulate -s "$scen" -o "$dir/run1.h5" --threads 1 --json \
+    --series-csv "$dir/series1.csv" > "$dir/ice1.json"
   "$ICEDRILL" simulate -s "$scen" -o "$dir/run2.h5" --threads 2 --json > "$dir/ice2.json"
 }
 
 steps_a=$(steps_of case_bed.json)
 steps_b=$(steps_of case_drill.json)
+win_b=$((steps_b / 2))
 run_case a case_bed.json in.bed "$steps_a"
-run_case b case_drill.json in.drill "$steps_b"
+run_case b case_drill.json in.drill "$steps_b" -var nwin "$win_b"
+mkdir -p bf
+"$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run1.h5 --threads 1 --json \
+  --series-csv bf/series1.csv > bf/ice1.json
+"$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run2.h5 --threads 2 --json > bf/ice2.json
 
-python3 - "$steps_a" "$steps_b" <<'PY'
-import json, re, sys
+python3 - "$steps_a" "$steps_b" "$win_b" <<'PY'
+import csv, json, re, sys
 steps = {"a": int(sys.argv[1]), "b": int(sys.argv[2])}
+win = int(sys.argv[3])
+
+def window_torque(folder, dt):
+    """Mean drill torque of the contact forces (rolling couples excluded, as LIGGGHTS's
+    mesh torque) over the last `win` steps, from the series (interval means)."""
+    rows = list(csv.DictReader(open(f"{folder}/series1.csv")))
+    t_end = float(rows[-1]["time"])
+    sel = [r for r in rows[1:] if float(r["time"]) > t_end - win * dt + 1e-12]
+    return sum(float(r["torque"]) - float(r["torque_couple"]) for r in sel) / len(sel)
+
 lines = []
 ok = True
+def check(case, name, a, b):
+    global ok
+    rel = abs(a - b) / max(abs(b), 1e-300)
+    ok &= rel <= 0.05
+    print(f"case ({case}) checksum {name}: icedrill={a:.6g} liggghts={b:.6g} "
+          f"rel.diff={100*rel:.2f}% {'ok' if rel <= 0.05 else 'OUTSIDE 5%'}")
+
 for case in ("b", "a"):
     ice1 = json.load(open(f"{case}/ice1.json"))
     ice2 = json.load(open(f"{case}/ice2.json"))
@@ -66,22 +101,32 @@ for case in ("b", "a"):
     chk = dict(re.findall(r"(\w+)=([-0-9.eE+]+)", out.split("CHECKSUM", 1)[1].splitlines()[0]))
     n, st = ice1["particles"], ice1["steps"]
     assert n == natoms and st == steps[case], (n, natoms, st, steps[case])
-    pairs = [("coordination", ice1["mean_coordination"], float(chk["coordination"])),
-             ("kinetic_energy_J", ice1["kinetic_energy_j"], float(chk["ke_total"]))]
-    if case == "b":
-        pairs.append(("torque_Nm", ice1["mean_torque_n_m"], float(chk["torque"])))
-    for name, a, b in pairs:
-        rel = abs(a - b) / max(abs(b), 1e-300)
-        ok &= rel <= 0.05
-        print(f"case ({case}) checksum {name}: icedrill={a:.6g} liggghts={b:.6g} "
-              f"rel.diff={100*rel:.2f}% {'ok' if rel <= 0.05 else 'OUTSIDE 5%'}")
+    check(case, "coordination", ice1["mean_coordination"], float(chk["coordination"]))
+    check(case, "kinetic_energy_J", ice1["kinetic_energy_j"], float(chk["ke_total"]))
     ps = n * st
-    ice_cpu, lig_cpu = ice1["loop_cpu_time_s"], c1 - c0
-    print(f"case ({case}) {n} particles x {st} steps; loop CPU s: icedrill {ice_cpu:.3f}, "
+    lig_cpu = c1 - c0
+    ice_cpu = ice1["loop_cpu_time_s"]
+    label = ""
+    if case == "b":
+        tq = window_torque("b", ice1["timestep_s"])
+        check(case, "torque_Nm", tq, float(chk["torque"]))
+        fr1 = json.load(open("bf/ice1.json"))
+        fr2 = json.load(open("bf/ice2.json"))
+        tqf = window_torque("bf", fr1["timestep_s"])
+        relf = abs(tqf - tq) / abs(tq)
+        print(f"case (b) frozen far field: {fr1['frozen_particles']} of {n} particles frozen; "
+              f"torque {tqf:.6g} vs {tq:.6g} unfrozen (rel.diff {100*relf:.2f}%, "
+              f"{'within' if relf <= 0.05 else 'OUTSIDE'} 5%); loop CPU s {fr1['loop_cpu_time_s']:.3f}, "
+              f"2-thread speed-up {fr1['loop_time_s']/fr2['loop_time_s']:.2f}x")
+        if relf <= 0.05:
+            ice_cpu, label = fr1["loop_cpu_time_s"], " (frozen far field)"
+    print(f"case ({case}) {n} particles x {st} steps; loop CPU s: icedrill {ice1['loop_cpu_time_s']:.3f}, "
           f"liggghts {lig_cpu:.3f}; loop wall s: icedrill {ice1['loop_time_s']:.3f} "
           f"(2 threads {ice2['loop_time_s']:.3f}, speed-up {ice1['loop_time_s']/ice2['loop_time_s']:.2f}x), "
           f"liggghts {loop:.3f} (wall ratio {loop/ice1['loop_time_s']:.2f})")
     lines.append(f"icedrill={ps/ice_cpu:.4g} liggghts={ps/lig_cpu:.4g} ratio={lig_cpu/ice_cpu:.3f}")
+    if label:
+        print(f"case ({case}) speed line below uses the run with the{label}")
 print("checksums:", "all within 5%" if ok else "NOT all within 5%")
 print(lines[0])  # (b)
 print(lines[1])  # (a): last line

@@ -23,7 +23,7 @@ namespace {
 constexpr double kEstimatedRatePerThread = 5.5e6;
 
 struct SimulateArgs {
-  std::string scenario, output, restart, export_dir;
+  std::string scenario, output, restart, export_dir, series_csv;
   int threads = 1;
   bool dry_run = false, json = false, no_cache = false;
   double stop_time = -1.0;
@@ -80,6 +80,7 @@ void run(const SimulateArgs& a) {
   opt.version = ICEDRILL_VERSION;
   opt.restart = a.restart;
   opt.stop_time = a.stop_time;
+  opt.series_csv = a.series_csv;
   const engine::RunSummary s = engine::run_simulation(sc, opt);
   if (a.json) {
     core::Json j = s.to_json();
@@ -108,6 +109,8 @@ void setup(CLI::App& root) {
   c->add_option("--threads,-t", args->threads, "OpenMP threads (same count, same bits)");
   c->add_flag("--dry-run", args->dry_run, "print particles, timestep, steps and estimated time");
   c->add_flag("--json", args->json, "print a JSON summary on stdout");
+  c->add_option("--series-csv", args->series_csv,
+                "also write the time series (depth, force, torque, ...) as CSV to this file");
   c->add_option("--restart", args->restart, "continue from a checkpoint of the same scenario");
   c->add_option("--stop-time", args->stop_time, "end early at this simulated time [s]");
   c->add_option("--export-liggghts", args->export_dir,
@@ -117,6 +120,7 @@ void setup(CLI::App& root) {
                "  icedrill simulate --scenario examples/drilling/small.json -o run.h5 --threads 2\n"
                "  icedrill simulate -s examples/paper/reference.json --dry-run\n"
                "  icedrill simulate -s small.json -o run.h5 --json\n"
+               "  icedrill simulate -s small.json -o run.h5 --series-csv series.csv\n"
                "  icedrill simulate -s small.json -o run.h5 --restart run.h5.checkpoint");
   c->callback([args] { run(*args); });
 }

@@ -16,12 +16,12 @@
 namespace icedrill::engine {
 namespace {
 
-// DISABLED until the mechanics' drill-contact energy is consistent: on 13 Dec this test
-// measured, for 6 grains flung by a turning auger, dissipation at drill contacts of
-// sliding 4.2e-5, normal damping 5.0e-3, tangential damping 8.5e-2, rolling 0.34 J against a
-// drive work of 2.6e-6 J and a kinetic-energy gain of 4.1e-6 J — the contact law reports far
-// more dissipation than the drill's work (Σ F·v) supplies (issue 4's side; see the report).
-TEST(ThermalWork, DISABLED_FrictionalHeatEqualsWorkMinusKineticEnergy) {
+// Grains at rest under the bit, in zero gravity and without a container: the turning,
+// feeding auger strikes them and flings them off, then stops; every joule the drive put in
+// ends as kinetic energy (translation and spin) or as contact dissipation. The grains start
+// clear of the drill and of each other, so no elastic energy is stored at the start, and
+// the run goes on until every contact has opened, so none is stored at the end.
+TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
   const Material soil{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
   const Material steel{7850.0, 8e10, 0.25, 0.5, 0.1, 0.3};
   AugerGeometry g;
@@ -34,23 +34,20 @@ TEST(ThermalWork, DISABLED_FrictionalHeatEqualsWorkMinusKineticEnergy) {
   d.length = g.length;
   d.elements = 10;
   const double w = 200.0 * 2 * std::numbers::pi / 60.0;
-  // Turning for 20 ms, then standing still so that the grains separate from it.
-  d.motion = DrillMotion(0.0, {{MotionPhase::Kind::kDwell, 0.02, w, 0.0},
+  // Drilling down at 100 mm/s for 15 ms, then standing still so that the grains fly clear.
+  d.motion = DrillMotion(0.0, {{MotionPhase::Kind::kDrill, 0.015, w, 0.1},
                                {MotionPhase::Kind::kDwell, 10.0, 0.0, 0.0}});
-  // Grains pressed against the shaft between two flight turns, at rest, in zero gravity and
-  // without a container: the drill drags and flings them away, and all the energy the drill
-  // puts in ends as kinetic energy or as contact dissipation.
-  const double r = 1e-3, z = g.bit_height + 0.75 * g.pitch;
+  const double r = 1e-3;
   Particles p;
   const int n = 6;
   for (int k = 0; k < n; ++k) {
-    const double phi = 2 * std::numbers::pi * k / n, rr = g.shaft_radius + r - 2e-5;
-    p.add(rr * std::cos(phi), rr * std::sin(phi), z, r, soil.density);
+    const double phi = 2 * std::numbers::pi * (k + 0.3) / n, rr = 0.004 + 0.0012 * (k % 3);
+    p.add(rr * std::cos(phi), rr * std::sin(phi), -r - 2e-4 - 1e-4 * k, r, soil.density);
   }
   ContainerSettings c;
   c.cylinder = c.floor = false;
   DemSettings s;
-  s.dt = 0.02 * rayleigh_time(r, soil);
+  s.dt = 0.05 * rayleigh_time(r, soil);
   s.gravity = 0.0;  // no potential energy to track
   s.accumulate_heat = true;
   Dem dem(p, soil, steel, DampingModel::kCalibrated, s, c, d);
@@ -97,7 +94,7 @@ TEST(ThermalWork, DISABLED_FrictionalHeatEqualsWorkMinusKineticEnergy) {
       dem.take_thermal(in);
       tally();
       model->advance(in, view(), dem.drill_view());
-      if (touched && dem.time() > 0.02 && t.drill_contacts + t.pair_contacts == 0) break;
+      if (touched && dem.time() > 0.016 && t.drill_contacts + t.pair_contacts == 0) break;
     }
   }
   dem.take_thermal(in);
@@ -105,10 +102,8 @@ TEST(ThermalWork, DISABLED_FrictionalHeatEqualsWorkMinusKineticEnergy) {
   if (in.dt > 0) model->advance(in, view(), dem.drill_view());
   model->finish(dem.time());
   ASSERT_TRUE(touched);
-  // The drill has stood still for most of the run: grains still touching it rest against
-  // it, with next to no elastic energy in their contacts (the balance below bounds it).
-  RecordProperty("contacts_left", static_cast<int>(dem.totals().drill_contacts));
-  EXPECT_GT(dem.time(), 0.05);
+  // Every contact has opened: no elastic energy is left in the balance.
+  ASSERT_EQ(dem.totals().drill_contacts + dem.totals().pair_contacts, 0);
   const auto res = model->results()[0];
   std::printf(
       "drill-contact dissipation by channel [J]: sliding %.4g, normal damping %.4g, "

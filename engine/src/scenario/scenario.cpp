@@ -334,7 +334,7 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   // --- solver
   const Section so = root.child("solver");
   so.known({"timestep_s", "timestep_fraction", "skin_mm", "gravity_m_s2", "reorder_every",
-            "damping_model", "max_speed_m_s"});
+            "damping_model", "max_speed_m_s", "drill_rolling"});
   sc.solver.timestep_fraction = so.number("timestep_fraction", 0.2, 0.01, 0.3);
   sc.solver.skin = kMm * so.number("skin_mm", 0.4, 0.001, 100.0);
   sc.solver.gravity = so.number("gravity_m_s2", core::units::kLunarGravity, 0.0, 100.0);
@@ -344,6 +344,8 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
           ? DampingModel::kLiggghts
           : DampingModel::kCalibrated;
   sc.solver.max_speed = so.number("max_speed_m_s", 5.0, 1e-3, 1e4);
+  sc.solver.drill_rolling_relative =
+      so.text("drill_rolling", "relative", {"relative", "particle_spin"}) == "relative";
   if (so.has("timestep_s")) {
     sc.solver.timestep = so.number("timestep_s", 0.0, 1e-12, 1.0);
     if (sc.solver.timestep > sc.safe_dt()) {

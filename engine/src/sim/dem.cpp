@@ -59,6 +59,14 @@ void read_pod(std::istream& in, T& v) {
   if (!in) throw core::InputError("checkpoint is truncated");
 }
 
+// The step totals as checkpoints store them (the layout of format "icedrlc1"; fields added
+// to StepTotals later are recomputed by the next step and not stored).
+struct StoredTotals {
+  double drill_force_z, drill_torque, drill_power;
+  std::int64_t pair_contacts, drill_contacts, wall_contacts;
+  double dissipated_power;
+};
+
 struct Carry {
   std::int32_t a, b;
   std::int64_t k;  // old entry
@@ -129,8 +137,80 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
       p_.wx[i] = p_.wy[i] = p_.wz[i] = 0.0;
     }
   }
-  build_lists();
+  // Re-order (frozen particles last) and rebuild, so that every per-particle loop runs over
+  // the free prefix only.
+  reorder();
+  find_static_contacts();
   compute_forces();
+}
+
+void Dem::count_active() {
+  const std::size_t n = p_.size();
+  std::size_t na = 0;
+  while (na < n && !p_.frozen[na]) ++na;
+  bool prefix = true;
+  for (std::size_t i = na; i < n && prefix; ++i) prefix = p_.frozen[i] != 0;
+  // A state whose frozen particles are not all at the end (never made by set_frozen or
+  // reorder) keeps every loop over all particles; the frozen checks inside still hold.
+  na_ = prefix ? na : n;
+}
+
+void Dem::find_static_contacts() {
+  // Contacts between two frozen particles, and of frozen particles with the container, never
+  // change: their contact radius is found once, for the heat side's conduction (they are
+  // left out of the neighbour list and the wall loop).
+  static_pairs_.clear();
+  static_walls_.clear();
+  const std::size_t n = p_.size();
+  if (!s_.accumulate_heat || na_ >= n) return;
+  std::vector<std::size_t> ids;
+  for (std::size_t i = na_; i < n; ++i) ids.push_back(i);
+  // Frozen particles are few thousand to tens of thousands: bin them like build_lists does.
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, rmax = 0.0;
+  for (std::size_t i : ids) {
+    const double c[3] = {p_.x[i], p_.y[i], p_.z[i]};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], c[d]);
+      hi[d] = std::max(hi[d], c[d]);
+    }
+    rmax = std::max(rmax, p_.radius[i]);
+  }
+  const double cell = 2.0 * rmax, inv = 1.0 / cell;
+  int nc[3];
+  for (int d = 0; d < 3; ++d) nc[d] = std::max(1, std::min(4096, int((hi[d] - lo[d]) * inv) + 1));
+  auto cidx = [&](double v, int d) { return std::min(nc[d] - 1, int((v - lo[d]) * inv)); };
+  std::vector<std::vector<std::int32_t>> bins(static_cast<std::size_t>(nc[0]) * nc[1] * nc[2]);
+  auto cell_of = [&](int x, int y, int z) { return (std::size_t(z) * nc[1] + y) * nc[0] + x; };
+  for (std::size_t i : ids)
+    bins[cell_of(cidx(p_.x[i], 0), cidx(p_.y[i], 1), cidx(p_.z[i], 2))].push_back(
+        static_cast<std::int32_t>(i));
+  for (std::size_t i : ids) {
+    const int cx = cidx(p_.x[i], 0), cy = cidx(p_.y[i], 1), cz = cidx(p_.z[i], 2);
+    for (int z = std::max(0, cz - 1); z <= std::min(nc[2] - 1, cz + 1); ++z)
+      for (int y = std::max(0, cy - 1); y <= std::min(nc[1] - 1, cy + 1); ++y)
+        for (int x = std::max(0, cx - 1); x <= std::min(nc[0] - 1, cx + 1); ++x)
+          for (std::int32_t j : bins[cell_of(x, y, z)]) {
+            if (static_cast<std::size_t>(j) <= i) continue;
+            const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
+            const double rs = p_.radius[i] + p_.radius[j];
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 >= rs * rs) continue;
+            const double r_eff = p_.radius[i] * p_.radius[j] / rs;
+            static_pairs_.push_back(
+                {static_cast<std::int32_t>(i), j, std::sqrt(r_eff * (rs - std::sqrt(d2)))});
+          }
+    const double ri = p_.radius[i];
+    if (c_.cylinder) {
+      const double delta = ri - (c_.radius - std::hypot(p_.x[i], p_.y[i]));
+      if (delta > 0.0)
+        static_walls_.push_back({static_cast<std::int32_t>(i), 0, std::sqrt(ri * delta)});
+    }
+    if (c_.floor) {
+      const double delta = ri - (p_.z[i] - c_.floor_z);
+      if (delta > 0.0)
+        static_walls_.push_back({static_cast<std::int32_t>(i), 1, std::sqrt(ri * delta)});
+    }
+  }
 }
 
 void Dem::precompute_pairs() {
@@ -159,7 +239,7 @@ void Dem::reset_at_rest() {
 
 bool Dem::needs_rebuild() const {
   const double lim2 = 0.25 * s_.skin * s_.skin;
-  const std::size_t n = p_.size();
+  const std::size_t n = na_;  // frozen particles do not move
   const double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = x[i] - x0_[i], dy = y[i] - y0_[i], dz = z[i] - z0_[i];
@@ -170,7 +250,10 @@ bool Dem::needs_rebuild() const {
 
 void Dem::reorder() {
   const std::size_t n = p_.size();
-  if (n < 2) return;
+  if (n < 2) {
+    build_lists();
+    return;
+  }
   double lo[3] = {1e300, 1e300, 1e300}, rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     lo[0] = std::min(lo[0], p_.x[i]);
@@ -184,7 +267,9 @@ void Dem::reorder() {
     const auto cx = static_cast<std::uint64_t>((p_.x[i] - lo[0]) * inv);
     const auto cy = static_cast<std::uint64_t>((p_.y[i] - lo[1]) * inv);
     const auto cz = static_cast<std::uint64_t>((p_.z[i] - lo[2]) * inv);
-    key[i] = spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2;
+    // Frozen particles sort after the free ones (bit 63 is above the 63 Morton bits).
+    key[i] = spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2 |
+             (p_.frozen[i] ? std::uint64_t(1) << 63 : 0);
   }
   std::vector<std::int32_t> new_to_old(n), old_to_new(n);
   std::iota(new_to_old.begin(), new_to_old.end(), 0);
@@ -211,6 +296,12 @@ void Dem::reorder() {
     e.i = old_to_new[static_cast<std::size_t>(e.i)];
     e.j = old_to_new[static_cast<std::size_t>(e.j)];
   }
+  for (StaticPair& e : static_pairs_) {
+    e.i = old_to_new[static_cast<std::size_t>(e.i)];
+    e.j = old_to_new[static_cast<std::size_t>(e.j)];
+    if (e.i > e.j) std::swap(e.i, e.j);
+  }
+  for (StaticWall& e : static_walls_) e.i = old_to_new[static_cast<std::size_t>(e.i)];
   // Re-map the list's history to the new indices, then rebuild.
   std::vector<Carry> carry;
   for (std::size_t i = 0; i < n; ++i)
@@ -254,6 +345,8 @@ void Dem::reorder() {
 void Dem::build_lists() {
   const std::size_t n = p_.size();
   ++rebuilds_;
+  count_active();
+  packed_frozen_ = false;
   x0_ = p_.x;
   y0_ = p_.y;
   z0_ = p_.z;
@@ -296,7 +389,9 @@ void Dem::build_lists() {
 #pragma omp parallel num_threads(T)
     {
       const int t = omp_get_thread_num();
-      const std::size_t i0 = n * t / T, i1 = n * (t + 1) / T;
+      // Frozen particles form the suffix from na_ and pair only with free ones (j < i there):
+      // their rows stay empty.
+      const std::size_t i0 = na_ * t / T, i1 = na_ * (t + 1) / T;
       auto& out = part[t];
       out.reserve((i1 - i0) * 8);
       std::vector<std::int32_t> tmp;
@@ -383,8 +478,13 @@ void Dem::pair_forces() {
   pos_.resize(4 * n);
   vel_.resize(6 * n);
   tbuf_.resize(static_cast<std::size_t>(T) * 6 * n);
+  // Frozen particles (the suffix from na) neither move nor receive forces: they are packed
+  // once per list build, and forces on them are not summed.
+  const std::size_t na = na_;
+  const std::size_t pack_end = packed_frozen_ ? na : n;
+  packed_frozen_ = true;
 #pragma omp parallel for num_threads(T) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < pack_end; ++i) {
     pos_[4 * i] = p_.x[i];
     pos_[4 * i + 1] = p_.y[i];
     pos_[4 * i + 2] = p_.z[i];
@@ -405,12 +505,13 @@ void Dem::pair_forces() {
   const PairConstants pc = pp_;
   const double* __restrict reff = nb_reff_.data();
   const double* __restrict sqm = nb_sqm_.data();
+  const double* __restrict iinv = p_.inv_inertia.data();
   const std::int64_t total = start[n];
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
     double* __restrict f = tbuf_.data() + std::size_t(t) * 6 * n;
-    std::fill(f, f + 6 * n, 0.0);
+    std::fill(f, f + 6 * na, 0.0);
     // Split by list entries so that threads get equal work; the split depends only on the
     // list, so a fixed thread count always sums in the same order.
     const std::int64_t e0 = total * t / T, e1 = total * (t + 1) / T;
@@ -455,20 +556,22 @@ void Dem::pair_forces() {
         const double vry = vyi - vj[1] - (cwz * nx - cwx * nz);
         const double vrz = vzi - vj[2] - (cwx * ny - cwy * nx);
         hertz_mindlin<kHeat>(pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - vj[3],
-                             wyi - vj[4], wzi - vj[5], dt, sh, cf);
-        double* fj = f + 6 * j;
+                             wyi - vj[4], wzi - vj[5], dt, sh, cf, kHeat ? iinv[i] + iinv[j] : 0.0);
         fxi += cf.fx;
         fyi += cf.fy;
         fzi += cf.fz;
-        fj[0] -= cf.fx;
-        fj[1] -= cf.fy;
-        fj[2] -= cf.fz;
         txi += -ri * cf.cx + cf.mx;
         tyi += -ri * cf.cy + cf.my;
         tzi += -ri * cf.cz + cf.mz;
-        fj[3] += -rj * cf.cx - cf.mx;
-        fj[4] += -rj * cf.cy - cf.my;
-        fj[5] += -rj * cf.cz - cf.mz;
+        if (j < na) {
+          double* fj = f + 6 * j;
+          fj[0] -= cf.fx;
+          fj[1] -= cf.fy;
+          fj[2] -= cf.fz;
+          fj[3] += -rj * cf.cx - cf.mx;
+          fj[4] += -rj * cf.cy - cf.my;
+          fj[5] += -rj * cf.cz - cf.mz;
+        }
         ++contacts;
         if constexpr (kHeat) {
           double* h = heat + 5 * std::size_t(k);
@@ -493,7 +596,7 @@ void Dem::pair_forces() {
     tsum_[static_cast<std::size_t>(t)].dissipated_power = dissipated;
 #pragma omp barrier
     // Fixed-order reduction of the per-thread buffers into the particle arrays.
-    const std::size_t q0 = n * t / T, q1 = n * (t + 1) / T;
+    const std::size_t q0 = na * t / T, q1 = na * (t + 1) / T;
     for (std::size_t q = q0; q < q1; ++q) {
       double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
       for (int u = 0; u < T; ++u) {
@@ -517,13 +620,14 @@ void Dem::pair_forces() {
 
 template <bool kHeat>
 void Dem::body_forces() {
-  const std::size_t n = p_.size();
+  const std::size_t n = na_;  // free particles only
   const int T = s_.threads;
   const double dt = s_.dt;
   const DrillState ds = d_.motion.at(static_cast<double>(step_ + 1) * dt);
   // Rotation is clockwise seen from above: ω about −z. Body frame → world: Rz(−angle).
   const double ca = std::cos(ds.angle), sa = std::sin(ds.angle);
   const double om = ds.omega, feed = ds.feed_speed;
+  const double om_roll = s_.drill_rolling_relative ? om : 0.0;
   const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
   const double ax = d_.axis_x, ay = d_.axis_y;
   const PairConstants pd = pd_;
@@ -545,6 +649,7 @@ void Dem::body_forces() {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
       const double smi = std::sqrt(p_.mass[i]);
       const double wxi = p_.wx[i], wyi = p_.wy[i], wzi = p_.wz[i];
+      const double iii = kHeat ? p_.inv_inertia[i] : 0.0;
       double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
       // Static wall contact with normal n (wall → particle) and overlap delta.
       auto wall = [&](double nx, double ny, double nz, double delta, double* sh) {
@@ -552,7 +657,7 @@ void Dem::body_forces() {
         const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
         const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
         hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
-                             cf);
+                             cf, iii);
         fx += cf.fx;
         fy += cf.fy;
         fz += cf.fz;
@@ -656,8 +761,10 @@ void Dem::body_forces() {
         const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny) - vdx;
         const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz) - vdy;
         const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx) - vdz;
+        // Rolling resistance acts on the spin relative to the drill (ω_drill = −om ẑ), or,
+        // as LIGGGHTS 3.8 does for moving meshes, on the particle's own spin.
         hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
-                             wzi + om, dt, &mesh_shear_[3 * us], cf);
+                             wzi + om_roll, dt, &mesh_shear_[3 * us], cf, iii);
         fx += cf.fx;
         fy += cf.fy;
         fz += cf.fz;
@@ -665,9 +772,12 @@ void Dem::body_forces() {
         ty += -ri * cf.cy + cf.my;
         tz += -ri * cf.cz + cf.mz;
         loc.drill_force_z -= cf.fz;
-        // Torque of the particle force about the axis, along −z (the rotation sense).
-        loc.drill_torque -= (qx - ax) * cf.fy - (qy - ay) * cf.fx;
-        loc.drill_power += cf.fx * vdx + cf.fy * vdy + cf.fz * vdz;
+        // Torque on the particles about the axis, along −z (the rotation sense): the moment
+        // of the contact force, plus the rolling couple the drill exerts (M on the particle,
+        // −M on the drill). The drive power is F·v_drill + M·ω_drill, ω_drill = −om ẑ.
+        loc.drill_torque -= (qx - ax) * cf.fy - (qy - ay) * cf.fx + cf.mz;
+        loc.drill_couple_torque -= cf.mz;
+        loc.drill_power += cf.fx * vdx + cf.fy * vdy + cf.fz * vdz - om * cf.mz;
         ++loc.drill_contacts;
         if constexpr (kHeat) {
           double* hh = &mesh_heat_[6 * us];
@@ -694,6 +804,7 @@ void Dem::body_forces() {
     StepTotals& ts = tsum_[static_cast<std::size_t>(t)];
     ts.drill_force_z = loc.drill_force_z;
     ts.drill_torque = loc.drill_torque;
+    ts.drill_couple_torque = loc.drill_couple_torque;
     ts.drill_power = loc.drill_power;
     ts.drill_contacts = loc.drill_contacts;
     ts.wall_contacts = loc.wall_contacts;
@@ -702,12 +813,11 @@ void Dem::body_forces() {
 }
 
 void Dem::compute_forces() {
-  std::fill(p_.fx.begin(), p_.fx.end(), 0.0);
-  std::fill(p_.fy.begin(), p_.fy.end(), 0.0);
-  std::fill(p_.fz.begin(), p_.fz.end(), 0.0);
-  std::fill(p_.tx.begin(), p_.tx.end(), 0.0);
-  std::fill(p_.ty.begin(), p_.ty.end(), 0.0);
-  std::fill(p_.tz.begin(), p_.tz.end(), 0.0);
+  // Forces on frozen particles stay zero (set here once per list build at most: na_ only
+  // grows back to n when freezing is undone).
+  const auto na = static_cast<std::ptrdiff_t>(na_);
+  for (auto* v : {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz})
+    std::fill(v->begin(), v->begin() + na, 0.0);
   if (s_.accumulate_heat) {
     pair_forces<true>();
     body_forces<true>();
@@ -719,6 +829,7 @@ void Dem::compute_forces() {
   for (const StepTotals& ts : tsum_) {  // thread order: deterministic
     tot.drill_force_z += ts.drill_force_z;
     tot.drill_torque += ts.drill_torque;
+    tot.drill_couple_torque += ts.drill_couple_torque;
     tot.drill_power += ts.drill_power;
     tot.pair_contacts += ts.pair_contacts;
     tot.drill_contacts += ts.drill_contacts;
@@ -729,7 +840,7 @@ void Dem::compute_forces() {
 }
 
 void Dem::step() {
-  const std::size_t n = p_.size();
+  std::size_t n = na_;  // the free prefix: frozen particles do not move
   const double dt = s_.dt, h = 0.5 * dt, g = s_.gravity;
   {
     double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
@@ -760,6 +871,7 @@ void Dem::step() {
       build_lists();
   }
   compute_forces();
+  n = na_;
   {
     double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
     double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
@@ -817,6 +929,9 @@ void Dem::take_thermal(ThermalStepInput& out) {
                            h[2], h[3], h[4]});
       std::fill(h, h + 6, 0.0);
     }
+    for (const StaticPair& e : static_pairs_)
+      out.pairs.push_back({e.i, e.j, e.a * span, 0.0, 0.0, 0.0, 0.0, 0.0});
+    for (const StaticWall& e : static_walls_) out.walls.push_back({e.i, e.wall, e.a * span});
     for (std::size_t i = 0; i < n; ++i) {
       if (wall_adt_[i] != 0.0) out.walls.push_back({static_cast<std::int32_t>(i), 0, wall_adt_[i]});
       if (floor_adt_[i] != 0.0)
@@ -851,7 +966,9 @@ void Dem::save(std::ostream& o) const {
   write_vec(o, nb_start_);
   write_vec(o, nb_j_);
   write_vec(o, mesh_tri_);
-  write_pod(o, totals_);
+  write_pod(o, StoredTotals{totals_.drill_force_z, totals_.drill_torque, totals_.drill_power,
+                            totals_.pair_contacts, totals_.drill_contacts, totals_.wall_contacts,
+                            totals_.dissipated_power});
 }
 
 void Dem::load(std::istream& in) {
@@ -877,7 +994,16 @@ void Dem::load(std::istream& in) {
   read_vec(in, nb_start_);
   read_vec(in, nb_j_);
   read_vec(in, mesh_tri_);
-  read_pod(in, totals_);
+  StoredTotals st{};
+  read_pod(in, st);
+  totals_ = StepTotals{};
+  totals_.drill_force_z = st.drill_force_z;
+  totals_.drill_torque = st.drill_torque;
+  totals_.drill_power = st.drill_power;
+  totals_.pair_contacts = st.pair_contacts;
+  totals_.drill_contacts = st.drill_contacts;
+  totals_.wall_contacts = st.wall_contacts;
+  totals_.dissipated_power = st.dissipated_power;
   // A state saved without heat (a settled bed) carries no per-entry heat sums; a Dem that
   // accumulates them needs one zeroed slot per list entry (heat side, issue 5).
   if (s_.accumulate_heat && nb_heat_.size() != 5 * nb_j_.size())
@@ -885,6 +1011,9 @@ void Dem::load(std::istream& in) {
   if (!s_.accumulate_heat) nb_heat_.clear();
   init_grid();
   precompute_pairs();
+  count_active();
+  packed_frozen_ = false;
+  find_static_contacts();
   tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
 }
 

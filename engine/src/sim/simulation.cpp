@@ -36,6 +36,7 @@ core::Json RunSummary::to_json() const {
       {"timestep_s", dt},
       {"final_depth_mm", final_depth * 1e3},
       {"mean_torque_n_m", mean_torque},
+      {"mean_couple_torque_n_m", mean_couple_torque},
       {"mean_force_n", mean_force},
       {"drive_work_j", work},
       {"kinetic_energy_j", kinetic_energy},
@@ -96,7 +97,7 @@ const char kCkptMagic[] = "icedrill-checkpoint 1\n";
 
 struct Recorder {
   Series series;
-  double force_sum = 0, torque_sum = 0, power_sum = 0;
+  double force_sum = 0, torque_sum = 0, couple_sum = 0, power_sum = 0;
   std::int64_t n = 0;
 };
 
@@ -210,6 +211,13 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   Dem dem = make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on);
   if (sc.bed.start_at_rest) dem.reset_at_rest();
   const std::vector<std::uint8_t> mask = far_field_mask(sc, dem.particles(), bed_top);
+  // The heat side follows every re-ordering, including the one that puts frozen particles
+  // last.
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+  if (heat_model)
+    dem.set_permute_listener(
+        [hm = heat_model.get()](std::span<const std::int32_t> m) { hm->permute(m); });
+#endif
   if (sc.bed.freeze) dem.set_frozen(mask);
   for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
 
@@ -323,6 +331,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     s.add("angle", ds.angle);
     s.add("force", rec.n > 0 ? rec.force_sum * k : tt.drill_force_z);
     s.add("torque", rec.n > 0 ? rec.torque_sum * k : tt.drill_torque);
+    s.add("torque_couple", rec.n > 0 ? rec.couple_sum * k : tt.drill_couple_torque);
     s.add("power", rec.n > 0 ? rec.power_sum * k : tt.drill_power);
     s.add("work", dem.work());
     s.add("kinetic_energy", dem.particles().kinetic_energy());
@@ -330,7 +339,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     s.add("drill_contacts", static_cast<double>(tt.drill_contacts));
     s.add("wall_contacts", static_cast<double>(tt.wall_contacts));
     s.add("rebuilds", static_cast<double>(dem.rebuilds()));
-    rec.force_sum = rec.torque_sum = rec.power_sum = 0.0;
+    rec.force_sum = rec.torque_sum = rec.couple_sum = rec.power_sum = 0.0;
     rec.n = 0;
   };
   if (first == 0) {
@@ -346,11 +355,13 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
   };
   const double cpu0 = cpu_now();
+  const std::int64_t rebuilds0 = dem.rebuilds();
   for (std::int64_t k = first; k < total_steps; ++k) {
     dem.step();
     const StepTotals& tt = dem.totals();
     rec.force_sum += tt.drill_force_z;
     rec.torque_sum += tt.drill_torque;
+    rec.couple_sum += tt.drill_couple_torque;
     rec.power_sum += tt.drill_power;
     ++rec.n;
     const std::int64_t s = dem.step_count();
@@ -387,17 +398,20 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   sum.kinetic_energy = dem.particles().kinetic_energy();
   sum.mean_coordination = 2.0 * static_cast<double>(dem.totals().pair_contacts) /
                           static_cast<double>(std::max<std::size_t>(1, n));
-  sum.rebuilds = dem.rebuilds();
+  sum.rebuilds = dem.rebuilds() - rebuilds0;
   sum.bed_top = bed_top;
   {
     const auto& tq = rec.series.columns["torque"];
     const auto& fz = rec.series.columns["force"];
+    const auto& tc = rec.series.columns["torque_couple"];
     const std::size_t m = tq.size(), k0 = m - std::max<std::size_t>(1, m / 10);
-    double a = 0, b = 0;
+    double a = 0, b = 0, c = 0;
     for (std::size_t k = k0; k < m; ++k) {
       a += tq[k];
       b += fz[k];
+      c += k < tc.size() ? tc[k] : 0.0;
     }
+    sum.mean_couple_torque = c / static_cast<double>(m - k0);
     sum.mean_torque = a / static_cast<double>(m - k0);
     sum.mean_force = b / static_cast<double>(m - k0);
   }
@@ -407,6 +421,22 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     if (heat_model) heat_model->write_hdf5(file->file_id());
 #endif
     file->commit(sc.output.xdmf);
+  }
+  if (!opt.series_csv.empty()) {
+    // The same columns as /series in the run file, one row per sample.
+    std::ostringstream o;
+    o.precision(17);
+    const Series& se = rec.series;
+    for (std::size_t c = 0; c < se.names.size(); ++c) o << (c ? "," : "") << se.names[c];
+    o << '\n';
+    for (std::size_t r = 0; r < se.rows(); ++r) {
+      for (std::size_t c = 0; c < se.names.size(); ++c) {
+        const auto& col = se.columns.at(se.names[c]);
+        o << (c ? "," : "") << (r < col.size() ? col[r] : 0.0);
+      }
+      o << '\n';
+    }
+    core::write_file_atomic(opt.series_csv, o.str());
   }
 #ifdef ICEDRILL_HAVE_HEAT_MODEL
   if (heat_model) {

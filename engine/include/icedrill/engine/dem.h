@@ -27,6 +27,10 @@ struct DemSettings {
   int reorder_every = 25;        // re-order along a Morton curve every N list rebuilds (0: never)
   int threads = 1;               // OpenMP threads (results are identical for a fixed count)
   bool accumulate_heat = false;  // keep ∫a dt and dissipated energy per contact
+  // Rolling resistance at drill contacts acts on the particle's spin relative to the turning
+  // drill (true, physical) or on the particle's own spin (false: LIGGGHTS 3.8's moving-mesh
+  // convention, for peer comparison).
+  bool drill_rolling_relative = true;
 };
 
 struct ContainerSettings {
@@ -49,10 +53,11 @@ struct DrillSettings {
 
 // Sums over the current step (forces on the drill are the particles' reaction).
 struct StepTotals {
-  double drill_force_z = 0.0;  // upward force of the particles on the drill [N]
-  double drill_torque = 0.0;   // torque the drill applies to the particles about its axis,
-                               // in the sense of its rotation (the drive torque) [N·m]
-  double drill_power = 0.0;    // Σ F·v at the drill's contacts (drive power) [W]
+  double drill_force_z = 0.0;        // upward force of the particles on the drill [N]
+  double drill_torque = 0.0;         // torque the drill applies to the particles about its axis,
+                                     // in the sense of its rotation (the drive torque) [N·m]
+  double drill_couple_torque = 0.0;  // the part of drill_torque from rolling couples [N·m]
+  double drill_power = 0.0;          // Σ F·v at the drill's contacts (drive power) [W]
   std::int64_t pair_contacts = 0, drill_contacts = 0, wall_contacts = 0;
   double dissipated_power = 0.0;  // all channels, all contacts [W] (only with heat on)
 };
@@ -118,6 +123,17 @@ class Dem {
   void pair_forces();
   template <bool kHeat>
   void body_forces();
+  void count_active();
+  void find_static_contacts();
+
+  struct StaticPair {
+    std::int32_t i, j;
+    double a;  // contact radius [m]
+  };
+  struct StaticWall {
+    std::int32_t i, wall;
+    double a;
+  };
 
   Particles p_;
   Material soil_, drill_mat_;
@@ -127,6 +143,12 @@ class Dem {
   DrillSettings d_;
   MeshGrid grid_;
   std::int64_t step_ = 0, rebuilds_ = 0;
+  // Particles [0, na_) are free; frozen ones are kept at the end by reorder() (na_ = size
+  // when they are not, e.g. none is frozen).
+  std::size_t na_ = 0;
+  bool packed_frozen_ = false;            // pos_/vel_ hold the frozen suffix since the last build
+  std::vector<StaticPair> static_pairs_;  // frozen–frozen contacts (heat side only)
+  std::vector<StaticWall> static_walls_;  // frozen–container contacts (heat side only)
   double work_ = 0.0;
   StepTotals totals_;
 

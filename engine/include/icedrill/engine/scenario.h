@@ -68,6 +68,7 @@ struct SolverSpec {
   int reorder_every = 25;          // list rebuilds between Morton re-orderings
   DampingModel damping = DampingModel::kCalibrated;
   double max_speed = 5.0;  // m/s; a faster particle is a runaway
+  bool drill_rolling_relative = true;  // rolling resistance on spin relative to the drill
 };
 
 struct OutputSpec {

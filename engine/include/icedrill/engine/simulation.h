@@ -27,6 +27,7 @@ struct RunOptions {
   // Writes a checkpoint at this simulated time (< 0: none); for tests and long runs.
   double checkpoint_at = -1.0;
   std::string checkpoint_path;  // default: <output>.checkpoint
+  std::string series_csv;       // also write the time series as CSV here (empty: no)
 };
 
 struct RunSummary {
@@ -37,11 +38,12 @@ struct RunSummary {
   double loop_cpu_time = 0.0;      // CPU time of the process over the loop, all threads [s]
   double final_depth = 0.0;        // bit depth below the bed surface at the end [m]
   double mean_torque = 0.0;        // over the last 10 % of the samples [N·m]
+  double mean_couple_torque = 0.0;  // of which from rolling couples (same window) [N·m]
   double mean_force = 0.0;         // same window [N]
   double work = 0.0;               // drive work [J]
   double kinetic_energy = 0.0;     // at the end [J]
   double mean_coordination = 0.0;  // 2 × pair contacts / particles at the end
-  std::int64_t rebuilds = 0;
+  std::int64_t rebuilds = 0;  // neighbour-list rebuilds during this invocation's steps
   bool bed_from_cache = false;
   double bed_top = 0.0;
   std::size_t frozen = 0;
