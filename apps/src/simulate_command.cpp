@@ -26,7 +26,7 @@ struct SimulateArgs {
   std::string scenario, output, restart, export_dir, series_csv;
   int threads = 1;
   bool dry_run = false, json = false, no_cache = false;
-  double stop_time = -1.0;
+  double stop_time = -1.0, checkpoint_at = -1.0;
 };
 
 void run(const SimulateArgs& a) {
@@ -81,6 +81,7 @@ void run(const SimulateArgs& a) {
   opt.restart = a.restart;
   opt.stop_time = a.stop_time;
   opt.series_csv = a.series_csv;
+  opt.checkpoint_at = a.checkpoint_at;
   const engine::RunSummary s = engine::run_simulation(sc, opt);
   if (a.json) {
     core::Json j = s.to_json();
@@ -113,6 +114,8 @@ void setup(CLI::App& root) {
                 "also write the time series (depth, force, torque, ...) as CSV to this file");
   c->add_option("--restart", args->restart, "continue from a checkpoint of the same scenario");
   c->add_option("--stop-time", args->stop_time, "end early at this simulated time [s]");
+  c->add_option("--checkpoint-at", args->checkpoint_at,
+                "write <output>.checkpoint when this simulated time is reached [s]");
   c->add_option("--export-liggghts", args->export_dir,
                 "write the settled bed, drill and constants for LIGGGHTS into DIR and stop");
   c->add_flag("--no-bed-cache", args->no_cache, "settle the bed anew and do not store it");
@@ -121,6 +124,7 @@ void setup(CLI::App& root) {
                "  icedrill simulate -s examples/paper/reference.json --dry-run\n"
                "  icedrill simulate -s small.json -o run.h5 --json\n"
                "  icedrill simulate -s small.json -o run.h5 --series-csv series.csv\n"
+               "  icedrill simulate -s small.json -o run.h5 --stop-time 0.5 --checkpoint-at 0.5\n"
                "  icedrill simulate -s small.json -o run.h5 --restart run.h5.checkpoint");
   c->callback([args] { run(*args); });
 }

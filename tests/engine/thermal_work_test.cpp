@@ -21,9 +21,15 @@ namespace {
 // ends as kinetic energy (translation and spin) or as contact dissipation. The grains start
 // clear of the drill and of each other, so no elastic energy is stored at the start, and
 // the run goes on until every contact has opened, so none is stored at the end.
-TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
+struct Balance {
+  double heat = 0, work = 0, gained = 0, ledger = 0, mech_work = 0;
+  int contacts_left = -1;
+  bool touched = false;
+};
+
+Balance run_balance(double dt_fraction, bool friction) {
   const Material soil{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
-  const Material steel{7850.0, 8e10, 0.25, 0.5, 0.1, 0.3};
+  const Material steel{7850.0, 8e10, 0.25, friction ? 0.5 : 0.0, 0.1, 0.3};
   AugerGeometry g;
   g.length = 0.05;
   DrillSettings d;
@@ -47,7 +53,7 @@ TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
   ContainerSettings c;
   c.cylinder = c.floor = false;
   DemSettings s;
-  s.dt = 0.05 * rayleigh_time(r, soil);
+  s.dt = dt_fraction * rayleigh_time(r, soil);
   s.gravity = 0.0;  // no potential energy to track
   s.accumulate_heat = true;
   Dem dem(p, soil, steel, DampingModel::kCalibrated, s, c, d);
@@ -101,26 +107,55 @@ TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
   tally();
   if (in.dt > 0) model->advance(in, view(), dem.drill_view());
   model->finish(dem.time());
-  ASSERT_TRUE(touched);
-  // Every contact has opened: no elastic energy is left in the balance.
-  ASSERT_EQ(dem.totals().drill_contacts + dem.totals().pair_contacts, 0);
   const auto res = model->results()[0];
   std::printf(
-      "drill-contact dissipation by channel [J]: sliding %.4g, normal damping %.4g, "
-      "tangential damping %.4g, rolling %.4g; drive work %.4g, KE gained %.4g\n",
-      channel[0], channel[1], channel[2], channel[3], res.drive_work_j,
+      "dt = %.3g x Rayleigh: drill-contact dissipation by channel [J]: sliding %.4g, normal "
+      "damping %.4g, tangential damping %.4g, rolling %.4g; drive work %.4g, KE gained %.4g\n",
+      dt_fraction, channel[0], channel[1], channel[2], channel[3], res.drive_work_j,
       dem.particles().kinetic_energy() - ke0);
-  const double gained = dem.particles().kinetic_energy() - ke0;
-  ASSERT_GT(res.drive_work_j, 0.0);
-  ASSERT_GT(res.frictional_heat_j, 0.05 * res.drive_work_j);  // a real share was dissipated
-  // Velocity Verlet's energy error over the impacts is O(dt²) per contact; 1 % of the work
-  // (as in the mechanics' own pair-energy test) bounds it.
-  EXPECT_NEAR(res.frictional_heat_j, res.drive_work_j - gained, 0.01 * res.drive_work_j);
-  // The heat side's ledger is consistent with what it booked.
-  EXPECT_NEAR(res.stored_particles_j + res.stored_drill_j, res.frictional_heat_j,
-              1e-9 * res.frictional_heat_j);
-  // And the drive work it recorded is the mechanics' own work integral.
-  EXPECT_NEAR(res.drive_work_j, dem.work(), 1e-6 * dem.work());
+  Balance b;
+  b.touched = touched;
+  b.contacts_left = static_cast<int>(dem.totals().drill_contacts + dem.totals().pair_contacts);
+  b.heat = res.frictional_heat_j;
+  b.work = res.drive_work_j;
+  b.gained = dem.particles().kinetic_energy() - ke0;
+  b.ledger = res.stored_particles_j + res.stored_drill_j;
+  b.mech_work = dem.work();
+  return b;
+}
+
+TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
+  const Balance smooth = run_balance(0.04, false), coarse = run_balance(0.04, true),
+                fine = run_balance(0.01, true);
+  for (const Balance& b : {smooth, coarse, fine}) {
+    ASSERT_TRUE(b.touched);
+    // Every contact has opened: no elastic energy is left in the balance.
+    ASSERT_EQ(b.contacts_left, 0);
+    ASSERT_GT(b.work, 0.0);
+    ASSERT_GT(b.heat, 0.0);
+    // The heat side's ledger is consistent with what it booked.
+    EXPECT_NEAR(b.ledger, b.heat, 1e-9 * b.heat);
+    // And the drive work it recorded is the mechanics' own work integral.
+    EXPECT_NEAR(b.work, b.mech_work, 1e-6 * b.mech_work);
+  }
+  auto miss = [](const Balance& b) { return std::fabs(b.heat - (b.work - b.gained)) / b.work; };
+  std::printf(
+      "balance mismatch / drive work: frictionless %.3g; with friction %.3g at 0.04, "
+      "%.3g at 0.01 x Rayleigh\n",
+      miss(smooth), miss(coarse), miss(fine));
+  // Frictionless (normal damping and rolling couples only): the balance closes to round-off
+  // and the step's O(dt²) error (measured 4.5e-5 of the work).
+  EXPECT_LT(miss(smooth), 1e-3);
+  // With friction the heat side books the tangential channels from the contact law's power.
+  // The Hertz–Mindlin spring (kt ∝ √δ acting on the whole stored displacement ξ, as in
+  // LIGGGHTS) is not exactly conservative: a contact loaded while ξ is held gains ½Δkt|ξ|²
+  // that no force paid for. That leaves a step-independent residual (measured 0.87 % of
+  // the work at 0.04 and 0.76 % at 0.01 x Rayleigh), bounded here by 1 %; a missing or
+  // double-counted channel would show as tens of per cent (the dissipation is 42 % of the
+  // work in this case).
+  EXPECT_GT(fine.heat, 0.3 * fine.work);
+  EXPECT_LT(miss(fine), 0.01);
+  EXPECT_LT(miss(coarse), 0.012);
 }
 
 }  // namespace

@@ -141,7 +141,30 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
   // the free prefix only.
   reorder();
   find_static_contacts();
+  for (auto* v : {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz})
+    std::fill(v->begin(), v->end(), 0.0);
   compute_forces();
+}
+
+void Dem::find_body_candidates() {
+  // Particles that can touch the container or the drill before the next list build: a
+  // particle moves less than skin/2 between builds, and the drill's axis is fixed, so one
+  // within r + skin of a wall or of the drill's bounding cylinder now is a candidate; the
+  // others cannot touch anything but particles until the next build (their wall and drill
+  // history was cleared while they were still candidates).
+  body_cand_.clear();
+  const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
+  const double margin = s_.skin;
+  for (std::size_t i = 0; i < na_; ++i) {
+    if (p_.frozen[i]) continue;
+    const double r = p_.radius[i] + margin;
+    bool near = false;
+    if (c_.cylinder) near |= c_.radius - std::hypot(p_.x[i], p_.y[i]) < r;
+    if (c_.floor) near |= p_.z[i] - c_.floor_z < r;
+    if (drill_on)
+      near |= std::hypot(p_.x[i] - d_.axis_x, p_.y[i] - d_.axis_y) < d_.outer_radius + r;
+    if (near) body_cand_.push_back(static_cast<std::int32_t>(i));
+  }
 }
 
 void Dem::count_active() {
@@ -235,17 +258,6 @@ void Dem::reset_at_rest() {
   std::fill(mesh_tri_.begin(), mesh_tri_.end(), -1);
   build_lists();
   compute_forces();
-}
-
-bool Dem::needs_rebuild() const {
-  const double lim2 = 0.25 * s_.skin * s_.skin;
-  const std::size_t n = na_;  // frozen particles do not move
-  const double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - x0_[i], dy = y[i] - y0_[i], dz = z[i] - z0_[i];
-    if (dx * dx + dy * dy + dz * dz > lim2) return true;
-  }
-  return false;
 }
 
 void Dem::reorder() {
@@ -346,7 +358,9 @@ void Dem::build_lists() {
   const std::size_t n = p_.size();
   ++rebuilds_;
   count_active();
-  packed_frozen_ = false;
+  packed_frozen_ = packed_active_ = false;
+  pos_.resize(4 * n);
+  vel_.resize(6 * n);
   x0_ = p_.x;
   y0_ = p_.y;
   z0_ = p_.z;
@@ -461,6 +475,7 @@ void Dem::build_lists() {
   }
   nb_start_ = std::move(start);
   nb_j_ = std::move(nbj);
+  find_body_candidates();
   nb_shear_ = std::move(shear);
   nb_heat_ = std::move(heat);
   precompute_pairs();
@@ -480,11 +495,14 @@ void Dem::pair_forces() {
   tbuf_.resize(static_cast<std::size_t>(T) * 6 * n);
   // Frozen particles (the suffix from na) neither move nor receive forces: they are packed
   // once per list build, and forces on them are not summed.
+  // The free prefix is packed by the drift loop of step() when no rebuild came between.
   const std::size_t na = na_;
+  const std::size_t pack_begin = packed_active_ ? na : 0;
   const std::size_t pack_end = packed_frozen_ ? na : n;
   packed_frozen_ = true;
+  packed_active_ = false;
 #pragma omp parallel for num_threads(T) schedule(static)
-  for (std::size_t i = 0; i < pack_end; ++i) {
+  for (std::size_t i = pack_begin; i < pack_end; ++i) {
     pos_[4 * i] = p_.x[i];
     pos_[4 * i + 1] = p_.y[i];
     pos_[4 * i + 2] = p_.z[i];
@@ -506,6 +524,7 @@ void Dem::pair_forces() {
   const double* __restrict reff = nb_reff_.data();
   const double* __restrict sqm = nb_sqm_.data();
   const double* __restrict iinv = p_.inv_inertia.data();
+  const double* __restrict imass = p_.inv_mass.data();
   const std::int64_t total = start[n];
 #pragma omp parallel num_threads(T)
   {
@@ -555,8 +574,13 @@ void Dem::pair_forces() {
         const double vrx = vxi - vj[0] - (cwy * nz - cwz * ny);
         const double vry = vyi - vj[1] - (cwz * nx - cwx * nz);
         const double vrz = vzi - vj[2] - (cwx * ny - cwy * nx);
-        hertz_mindlin<kHeat>(pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - vj[3],
-                             wyi - vj[4], wzi - vj[5], dt, sh, cf, kHeat ? iinv[i] + iinv[j] : 0.0);
+        hertz_mindlin<kHeat>(
+            pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - vj[3], wyi - vj[4],
+            wzi - vj[5], dt, sh, cf,
+            kHeat ? Mobility{imass[i] + imass[j],
+                             imass[i] + imass[j] + ri * ri * iinv[i] + rj * rj * iinv[j],
+                             iinv[i] + iinv[j]}
+                  : Mobility{});
         fxi += cf.fx;
         fyi += cf.fy;
         fzi += cf.fz;
@@ -620,7 +644,9 @@ void Dem::pair_forces() {
 
 template <bool kHeat>
 void Dem::body_forces() {
-  const std::size_t n = na_;  // free particles only
+  // Only the particles that can touch the container or the drill (find_body_candidates).
+  const std::size_t nc = body_cand_.size();
+  const std::int32_t* near_drill_or_wall = body_cand_.data();
   const int T = s_.threads;
   const double dt = s_.dt;
   const DrillState ds = d_.motion.at(static_cast<double>(step_ + 1) * dt);
@@ -643,13 +669,17 @@ void Dem::body_forces() {
       Feature f;
     };
     Hit hits[16];
-    const std::size_t i0 = n * t / T, i1 = n * (t + 1) / T;
-    for (std::size_t i = i0; i < i1; ++i) {
-      if (p_.frozen[i]) continue;
+    const std::size_t k0 = nc * t / T, k1 = nc * (t + 1) / T;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const auto i = static_cast<std::size_t>(near_drill_or_wall[k]);
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
       const double smi = std::sqrt(p_.mass[i]);
       const double wxi = p_.wx[i], wyi = p_.wy[i], wzi = p_.wz[i];
-      const double iii = kHeat ? p_.inv_inertia[i] : 0.0;
+      // This particle's mobility against a wall or the drill (which do not give).
+      const Mobility mob =
+          kHeat ? Mobility{p_.inv_mass[i], p_.inv_mass[i] + ri * ri * p_.inv_inertia[i],
+                           p_.inv_inertia[i]}
+                : Mobility{};
       double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
       // Static wall contact with normal n (wall → particle) and overlap delta.
       auto wall = [&](double nx, double ny, double nz, double delta, double* sh) {
@@ -657,7 +687,7 @@ void Dem::body_forces() {
         const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
         const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
         hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
-                             cf, iii);
+                             cf, mob);
         fx += cf.fx;
         fy += cf.fy;
         fz += cf.fz;
@@ -764,7 +794,7 @@ void Dem::body_forces() {
         // Rolling resistance acts on the spin relative to the drill (ω_drill = −om ẑ), or,
         // as LIGGGHTS 3.8 does for moving meshes, on the particle's own spin.
         hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
-                             wzi + om_roll, dt, &mesh_shear_[3 * us], cf, iii);
+                             wzi + om_roll, dt, &mesh_shear_[3 * us], cf, mob);
         fx += cf.fx;
         fy += cf.fy;
         fz += cf.fz;
@@ -812,13 +842,14 @@ void Dem::body_forces() {
   }
 }
 
-void Dem::compute_forces() {
-  // Forces on frozen particles stay zero (set here once per list build at most: na_ only
-  // grows back to n when freezing is undone).
+void Dem::compute_forces(bool book_heat) {
+  // Forces on frozen particles stay zero (set_frozen clears them).
   const auto na = static_cast<std::ptrdiff_t>(na_);
   for (auto* v : {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz})
     std::fill(v->begin(), v->begin() + na, 0.0);
-  if (s_.accumulate_heat) {
+  // Only a step books heat: forces evaluated outside one (construction, freezing, a reset)
+  // span no time.
+  if (s_.accumulate_heat && book_heat) {
     pair_forces<true>();
     body_forces<true>();
   } else {
@@ -842,6 +873,7 @@ void Dem::compute_forces() {
 void Dem::step() {
   std::size_t n = na_;  // the free prefix: frozen particles do not move
   const double dt = s_.dt, h = 0.5 * dt, g = s_.gravity;
+  bool moved = false;  // some particle moved more than skin/2 since the last list build
   {
     double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
     double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
@@ -849,28 +881,49 @@ void Dem::step() {
     const double *fx = p_.fx.data(), *fy = p_.fy.data(), *fz = p_.fz.data();
     const double *tx = p_.tx.data(), *ty = p_.ty.data(), *tz = p_.tz.data();
     const double *im = p_.inv_mass.data(), *ii = p_.inv_inertia.data();
+    const double* r = p_.radius.data();
+    const double *x0 = x0_.data(), *y0 = y0_.data(), *z0 = z0_.data();
     const std::uint8_t* fr = p_.frozen.data();
-#pragma omp parallel for num_threads(s_.threads) schedule(static)
+    double* __restrict pos = pos_.data();
+    double* __restrict vel = vel_.data();
+    const double lim2 = 0.25 * s_.skin * s_.skin;
+    // One pass: half kick, drift, the rebuild criterion and the packed copies the pair loop
+    // reads (valid unless the list is rebuilt, which may re-order the particles).
+#pragma omp parallel for num_threads(s_.threads) schedule(static) reduction(|| : moved)
     for (std::size_t i = 0; i < n; ++i) {
-      if (fr[i]) continue;
-      vx[i] += h * fx[i] * im[i];
-      vy[i] += h * fy[i] * im[i];
-      vz[i] += h * (fz[i] * im[i] - g);
-      wx[i] += h * tx[i] * ii[i];
-      wy[i] += h * ty[i] * ii[i];
-      wz[i] += h * tz[i] * ii[i];
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      z[i] += dt * vz[i];
+      if (!fr[i]) {
+        vx[i] += h * fx[i] * im[i];
+        vy[i] += h * fy[i] * im[i];
+        vz[i] += h * (fz[i] * im[i] - g);
+        wx[i] += h * tx[i] * ii[i];
+        wy[i] += h * ty[i] * ii[i];
+        wz[i] += h * tz[i] * ii[i];
+        x[i] += dt * vx[i];
+        y[i] += dt * vy[i];
+        z[i] += dt * vz[i];
+      }
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      moved = moved || dx * dx + dy * dy + dz * dz > lim2;
+      pos[4 * i] = x[i];
+      pos[4 * i + 1] = y[i];
+      pos[4 * i + 2] = z[i];
+      pos[4 * i + 3] = r[i];
+      vel[6 * i] = vx[i];
+      vel[6 * i + 1] = vy[i];
+      vel[6 * i + 2] = vz[i];
+      vel[6 * i + 3] = wx[i];
+      vel[6 * i + 4] = wy[i];
+      vel[6 * i + 5] = wz[i];
     }
   }
-  if (needs_rebuild()) {
+  packed_active_ = true;
+  if (moved) {
     if (s_.reorder_every > 0 && (rebuilds_ % s_.reorder_every) == 0)
       reorder();
     else
       build_lists();
   }
-  compute_forces();
+  compute_forces(true);
   n = na_;
   {
     double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
@@ -1012,7 +1065,10 @@ void Dem::load(std::istream& in) {
   init_grid();
   precompute_pairs();
   count_active();
-  packed_frozen_ = false;
+  packed_frozen_ = packed_active_ = false;
+  pos_.resize(4 * p_.size());
+  vel_.resize(6 * p_.size());
+  find_body_candidates();
   find_static_contacts();
   tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
 }

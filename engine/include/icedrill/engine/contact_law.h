@@ -31,24 +31,31 @@ struct ContactForce {
   ContactPower power;
 };
 
+// How readily a contact's own force changes the relative velocity at the contact over half
+// a step, per unit force and time: normal Σ 1/m, tangential Σ (1/m + r²/I) (the spin
+// follows a tangential force too), rolling Σ 1/I (a wall or the drill adds nothing).
+struct Mobility {
+  double normal = 0.0, tangential = 0.0, rolling = 0.0;
+};
+
 // n: unit normal pointing from body j to body i; vr = velocity of i's surface point minus
 // j's at the contact; wr = ω_i − ω_j; shear: the tangential history ξ (in/out);
-// sqrt_m_eff = sqrt(m*) (precomputed per pair by the callers); inv_inertia_sum = 1/I_i +
-// 1/I_j (1/I_i against a wall), read only when kPower asks for the dissipated power.
+// sqrt_m_eff = sqrt(m*) (precomputed per pair by the callers); mob: read only when kPower
+// asks for the dissipated power.
 //
 // Dissipated power and the time step. The forces of a step are evaluated with the half-step
-// velocities of velocity Verlet, but the energy they exchange over the step is F·v at the
-// full step, v + (dt/2) F/m. For smooth forces the difference is a small O(dt) term; for the
-// CDT rolling torque, whose direction follows the sign of ω_rel, it is not: at rest the
-// torque flips every step (ω_rel chatters about zero) and −M·ω_rel at the half step books
-// |M|·|ω_rel| > 0 each step although the spin energy only oscillates. The rolling power is
-// therefore evaluated at the full step with this contact's own kick, −M·(ω_rel + dt/2 ·
-// M·(1/I_i + 1/I_j)), which is zero on average in chatter and |M||ω_rel| in steady rolling.
+// velocities of velocity Verlet, but the energy a force exchanges over the step is F·v at
+// the full step, v + (dt/2) F/m. Booked with the half-step velocity, the dissipation is off
+// by a first-order term; for the CDT rolling torque, whose direction follows the sign of
+// ω_rel, it is worse: at rest ω_rel chatters about zero, and −M·ω_rel at the half step books
+// |M|·|ω_rel| every step although the spin energy only oscillates. Each channel's power is
+// therefore evaluated at the full step with this contact's own kick (mob), e.g. rolling
+// −M·(ω_rel + dt/2 · M·Σ 1/I): zero on average in chatter, |M||ω_rel| in steady rolling.
 template <bool kPower>
 inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double nz, double delta,
                           double r_eff, double sqrt_m_eff, double vrx, double vry, double vrz,
                           double wrx, double wry, double wrz, double dt, double* shear,
-                          ContactForce& out, double inv_inertia_sum = 0.0) {
+                          ContactForce& out, const Mobility& mob = Mobility{}) {
   const double sq = std::sqrt(r_eff * delta);
   const double q = std::sqrt(sq);  // (R* δ)^(1/4): both damping coefficients scale with it
   const double sm = sqrt_m_eff;
@@ -119,17 +126,22 @@ inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double 
     out.mz = mz;
   }
   if constexpr (kPower) {
-    out.power.normal_damping = -fn_d * vn;
+    // Full-step relative velocities with this contact's own kick (see above).
+    const double h = 0.5 * dt;
+    const double vn_full = vn + h * mob.normal * fn;
+    const double ht = h * mob.tangential;
+    const double vfx = vtx + ht * ftx, vfy = vty + ht * fty, vfz = vtz + ht * ftz;
+    out.power.normal_damping = -fn_d * vn_full;
     if (sliding) {
-      out.power.sliding = -(ftx * vtx + fty * vty + ftz * vtz);
+      out.power.sliding = -(ftx * vfx + fty * vfy + ftz * vfz);
       out.power.tangential_damping = 0.0;
     } else {
       out.power.sliding = 0.0;
-      out.power.tangential_damping = gt * (vtx * vtx + vty * vty + vtz * vtz);
+      out.power.tangential_damping = gt * (vtx * vfx + vty * vfy + vtz * vfz);
     }
-    const double m2 = out.mx * out.mx + out.my * out.my + out.mz * out.mz;
-    out.power.rolling =
-        -(out.mx * wrx + out.my * wry + out.mz * wrz) - 0.5 * dt * m2 * inv_inertia_sum;
+    const double hr = h * mob.rolling;
+    out.power.rolling = -(out.mx * (wrx + hr * out.mx) + out.my * (wry + hr * out.my) +
+                          out.mz * (wrz + hr * out.mz));
   }
 }
 

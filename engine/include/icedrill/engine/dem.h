@@ -116,14 +116,14 @@ class Dem {
   void init_grid();
   void build_lists();
   void precompute_pairs();
-  bool needs_rebuild() const;
   void reorder();
-  void compute_forces();
+  void compute_forces(bool book_heat = false);
   template <bool kHeat>
   void pair_forces();
   template <bool kHeat>
   void body_forces();
   void count_active();
+  void find_body_candidates();
   void find_static_contacts();
 
   struct StaticPair {
@@ -146,7 +146,9 @@ class Dem {
   // Particles [0, na_) are free; frozen ones are kept at the end by reorder() (na_ = size
   // when they are not, e.g. none is frozen).
   std::size_t na_ = 0;
-  bool packed_frozen_ = false;            // pos_/vel_ hold the frozen suffix since the last build
+  bool packed_frozen_ = false;  // pos_/vel_ hold the frozen suffix since the last build
+  bool packed_active_ = false;  // pos_/vel_ hold the free prefix (set by the drift in step())
+  std::vector<std::int32_t> body_cand_;   // free particles near a wall or the drill
   std::vector<StaticPair> static_pairs_;  // frozen–frozen contacts (heat side only)
   std::vector<StaticWall> static_walls_;  // frozen–container contacts (heat side only)
   double work_ = 0.0;
