@@ -29,7 +29,7 @@ cp "$here"/liggghts/case_bed.json "$here"/liggghts/case_drill.json "$here"/liggg
 python3 - <<'PY'
 import json
 d = json.load(open("case_drill.json"))
-d["bed"]["freeze"] = {"enabled": True, "radius_mm": 20.0, "below_mm": 10.0}
+d["bed"]["freeze"] = {"enabled": True, "radius_mm": 1000.0, "below_mm": 35.0}
 json.dump(d, open("case_drill_frozen.json", "w"), indent=1)
 PY
 
@@ -74,13 +74,37 @@ import csv, json, re, sys
 steps = {"a": int(sys.argv[1]), "b": int(sys.argv[2])}
 win = int(sys.argv[3])
 
+def block_stats(values):
+    """Mean and its standard error from consecutive 1000-step block means."""
+    m = sum(values) / len(values)
+    var = sum((v - m) ** 2 for v in values) / max(1, len(values) - 1)
+    return m, (var / len(values)) ** 0.5
+
 def window_torque(folder, dt):
-    """Mean drill torque of the contact forces (rolling couples excluded, as LIGGGHTS's
-    mesh torque) over the last `win` steps, from the series (interval means)."""
+    """Drill torque of the contact forces (rolling couples excluded, as LIGGGHTS's mesh
+    torque) over the last `win` steps, as 1000-step block means from the series (whose
+    samples are 500-step interval means)."""
     rows = list(csv.DictReader(open(f"{folder}/series1.csv")))
     t_end = float(rows[-1]["time"])
-    sel = [r for r in rows[1:] if float(r["time"]) > t_end - win * dt + 1e-12]
-    return sum(float(r["torque"]) - float(r["torque_couple"]) for r in sel) / len(sel)
+    sel = [float(r["torque"]) - float(r["torque_couple"])
+           for r in rows[1:] if float(r["time"]) > t_end - win * dt + 1e-12]
+    return block_stats([(sel[k] + sel[k + 1]) / 2 for k in range(0, len(sel) - 1, 2)])
+
+def liggghts_torque_blocks(out, nsteps):
+    """LIGGGHTS's instantaneous torque printed every 1000 steps over the window (for the
+    spread only; the checksum itself is the mean over every step of the window)."""
+    vals, on = [], False
+    for line in out.splitlines():
+        f = line.split()
+        if f[:2] == ["Step", "Atoms"]:
+            on = True
+            continue
+        if on and len(f) == 7 and f[0].isdigit():
+            if int(f[0]) > nsteps - win:
+                vals.append(float(f[5]))
+        elif on and f and f[0] == "Loop":
+            on = False
+    return block_stats(vals)
 
 lines = []
 ok = True
@@ -108,14 +132,20 @@ for case in ("b", "a"):
     ice_cpu = ice1["loop_cpu_time_s"]
     label = ""
     if case == "b":
-        tq = window_torque("b", ice1["timestep_s"])
-        check(case, "torque_Nm", tq, float(chk["torque"]))
+        tq, tq_se = window_torque("b", ice1["timestep_s"])
+        lig_tq = float(chk["torque"])
+        _, lig_se = liggghts_torque_blocks(out, st)
+        check(case, "torque_Nm", tq, lig_tq)
+        comb = (tq_se ** 2 + lig_se ** 2) ** 0.5
+        print(f"case (b) torque spread: icedrill {tq:.4g} +- {tq_se:.2g} (s.e. of 1000-step "
+              f"blocks), liggghts {lig_tq:.4g} +- {lig_se:.2g} (from its 1000-step samples); "
+              f"difference {abs(tq - lig_tq) / comb:.2f} combined s.e.")
         fr1 = json.load(open("bf/ice1.json"))
         fr2 = json.load(open("bf/ice2.json"))
-        tqf = window_torque("bf", fr1["timestep_s"])
+        tqf, tqf_se = window_torque("bf", fr1["timestep_s"])
         relf = abs(tqf - tq) / abs(tq)
         print(f"case (b) frozen far field: {fr1['frozen_particles']} of {n} particles frozen; "
-              f"torque {tqf:.6g} vs {tq:.6g} unfrozen (rel.diff {100*relf:.2f}%, "
+              f"torque {tqf:.6g} +- {tqf_se:.2g} vs {tq:.6g} unfrozen (rel.diff {100*relf:.2f}%, "
               f"{'within' if relf <= 0.05 else 'OUTSIDE'} 5%); loop CPU s {fr1['loop_cpu_time_s']:.3f}, "
               f"2-thread speed-up {fr1['loop_time_s']/fr2['loop_time_s']:.2f}x")
         if relf <= 0.05:

@@ -238,8 +238,11 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   const Section fr = bed.child("freeze");
   fr.known({"enabled", "radius_mm", "below_mm"});
   sc.bed.freeze = fr.boolean("enabled", false);
-  sc.bed.freeze_radius = kMm * fr.number("radius_mm", 17.5, 0.0, 1e6);
-  sc.bed.freeze_below = kMm * fr.number("below_mm", 10.0, 0.0, 1e6);
+  // Defaults from bench/README.md: a frozen ring around a 25 mm auger in the 45 mm bucket
+  // acts as a rigid rough wall and multiplies the torque; 35 mm of free bed under the
+  // deepest bit position keeps it within the noise of the unfrozen run.
+  sc.bed.freeze_radius = kMm * fr.number("radius_mm", 1000.0, 0.0, 1e6);
+  sc.bed.freeze_below = kMm * fr.number("below_mm", 35.0, 0.0, 1e6);
 
   // --- drill
   const Section dr = root.child("drill");
