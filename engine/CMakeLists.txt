@@ -18,3 +18,10 @@ if(NOT _type STREQUAL "INTERFACE_LIBRARY")
   # instruction (no library fallback branch). The engine never reads errno.
   target_compile_options(icedrill_engine PRIVATE -fno-math-errno)
 endif()
+# MPI is optional: with it, `icedrill campaign` under mpirun spreads its mechanical runs over
+# the ranks (engine/src/campaign/distributed.cpp); without it, the same code refuses to run as
+# several ranks rather than run N copies into one folder.
+if(MPI_CXX_FOUND AND NOT _type STREQUAL "INTERFACE_LIBRARY")
+  target_link_libraries(icedrill_engine PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(icedrill_engine PRIVATE ICEDRILL_HAVE_MPI=1)
+endif()

@@ -6,6 +6,7 @@
 #include "cli_util.h"
 #include "command_registry.h"
 #include "icedrill/engine/campaign/campaign.h"
+#include "icedrill/engine/campaign/distributed.h"
 
 namespace icedrill::apps {
 namespace {
@@ -21,12 +22,16 @@ void run_campaign_command(CampaignArgs& a) {
   runner.threads = a.threads;
   runner.version = ICEDRILL_VERSION;
   if (!a.quiet) a.opt.log = [](const std::string& line) { std::cerr << line << std::endl; };
-  const auto sum = engine::campaign::run_campaign(a.opt, runner);
+  // One process, or under mpirun one rank of several (docs/campaign.md): only rank 0 reports.
+  const auto sum = engine::campaign::run_campaign_launched(a.opt, runner);
+  if (!sum.root) return;
   if (a.json) {
     print_json(sum.to_json());
     return;
   }
-  std::cout << "runs      " << sum.runs << " (" << sum.runs_resumed << " resumed)\n"
+  std::cout << "runs      " << sum.runs << " (" << sum.runs_resumed << " resumed"
+            << (sum.ranks > 1 ? ", over " + std::to_string(sum.ranks) + " MPI ranks" : "")
+            << ")\n"
             << "lanes     " << sum.lanes << "\n"
             << "rows      " << sum.rows << "\n"
             << "wall time " << sum.wall_time_s << " s\n"
@@ -56,10 +61,17 @@ void setup_campaign_command(CLI::App& root) {
                "  icedrill campaign --design design.csv --scenario examples/paper/reference.json "
                "--map examples/paper/map.json -o ccd\n"
                "  icedrill campaign -d design.csv -s scenario.json -m map.json -o ccd --resume\n"
+               "  mpirun -q -np 4 icedrill campaign -d design.csv -s scenario.json -m map.json "
+               "-o ccd\n"
                "  icedrill campaign -d design.csv -s scenario.json -m map.json -o ccd "
                "--replicate-seeds 3\n"
                "  icedrill fit --data ccd/results.csv --factors factors.json "
-               "--response sample_c@80s");
+               "--response sample_c@80s\n\n" +
+                   std::string(engine::campaign::built_with_mpi()
+                                   ? "MPI: yes (under mpirun -np N the mechanical runs are spread "
+                                     "over the ranks; docs/campaign.md)"
+                                   : "MPI: no (this build refuses to run as several mpirun "
+                                     "ranks; rebuild with Open MPI installed)"));
   c->callback([a] { run_campaign_command(*a); });
 }
 

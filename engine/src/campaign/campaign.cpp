@@ -15,6 +15,7 @@
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/engine/scenario.h"
+#include "campaign_internal.h"
 
 namespace icedrill::engine::campaign {
 namespace fs = std::filesystem;
@@ -48,11 +49,7 @@ std::string cell(double v) {
   return b;
 }
 
-std::string run_name(int id) {
-  char b[24];
-  std::snprintf(b, sizeof b, "run-%03d", id);
-  return b;
-}
+using detail::run_name;
 
 core::Json num_json(double v) {
   return std::isfinite(v) ? core::Json(v) : core::Json(nullptr);
@@ -90,32 +87,36 @@ core::Json result_to_json(const GroupResult& r, int group) {
   return j;
 }
 
-// A journal entry; nullopt-like (false) when absent or unreadable (a run then simply runs again).
+// A journal entry's JSON; false when it does not match the run (a run then simply runs again).
+bool parse_result(const core::Json& j, const GroupSpec& g, GroupResult& out) {
+  if (j.value("schema_version", 0) != kJournalSchemaVersion || j.value("group", -1) != g.id)
+    return false;
+  GroupResult r;
+  r.mean_torque_nm = json_num(j.at("mean_torque_nm"));
+  r.wall_time_s = json_num(j.at("wall_time_s"));
+  for (const auto& l : j.at("lanes")) {
+    LaneSeries s;
+    s.name = l.at("name").get<std::string>();
+    s.time_s = json_vec(l.at("time_s"));
+    s.bit_c = json_vec(l.at("bit_c"));
+    s.sample_c = json_vec(l.at("sample_c"));
+    s.sample_peak_c = json_num(l.at("sample_peak_c"));
+    s.ice_lost_kg = json_num(l.at("ice_lost_kg"));
+    r.lanes.push_back(std::move(s));
+  }
+  if (r.lanes.size() != g.lane_names.size()) return false;
+  for (std::size_t k = 0; k < r.lanes.size(); ++k)
+    if (r.lanes[k].name != g.lane_names[k]) return false;
+  out = std::move(r);
+  return true;
+}
+
+// A journal entry; false when absent or unreadable (a run then simply runs again).
 bool load_result(const fs::path& path, const GroupSpec& g, GroupResult& out) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return false;
   try {
-    const core::Json j = core::read_json_file(path.string());
-    if (j.value("schema_version", 0) != kJournalSchemaVersion || j.value("group", -1) != g.id)
-      return false;
-    GroupResult r;
-    r.mean_torque_nm = json_num(j.at("mean_torque_nm"));
-    r.wall_time_s = json_num(j.at("wall_time_s"));
-    for (const auto& l : j.at("lanes")) {
-      LaneSeries s;
-      s.name = l.at("name").get<std::string>();
-      s.time_s = json_vec(l.at("time_s"));
-      s.bit_c = json_vec(l.at("bit_c"));
-      s.sample_c = json_vec(l.at("sample_c"));
-      s.sample_peak_c = json_num(l.at("sample_peak_c"));
-      s.ice_lost_kg = json_num(l.at("ice_lost_kg"));
-      r.lanes.push_back(std::move(s));
-    }
-    if (r.lanes.size() != g.lane_names.size()) return false;
-    for (std::size_t k = 0; k < r.lanes.size(); ++k)
-      if (r.lanes[k].name != g.lane_names[k]) return false;
-    out = std::move(r);
-    return true;
+    return parse_result(core::read_json_file(path.string()), g, out);
   } catch (const std::exception&) {
     return false;  // cannot happen with atomic writes; rerunning is always safe
   }
@@ -345,14 +346,34 @@ std::string results_csv(const CampaignPlan& plan, const std::vector<GroupResult>
 }
 
 core::Json CampaignSummary::to_json() const {
-  return {{"runs", runs}, {"runs_resumed", runs_resumed}, {"lanes", lanes},
-          {"rows", rows}, {"wall_time_s", wall_time_s},   {"results", results_path}};
+  return {{"runs", runs}, {"runs_resumed", runs_resumed}, {"lanes", lanes},      {"rows", rows},
+          {"ranks", ranks}, {"wall_time_s", wall_time_s},   {"results", results_path}};
 }
 
-CampaignSummary run_campaign(const CampaignOptions& opt, GroupRunner& runner) {
-  const auto start = std::chrono::steady_clock::now();
-  CampaignPlan plan = plan_campaign(opt);
-  const fs::path dir(opt.out_dir);
+namespace detail {
+
+std::string run_name(int id) {
+  char b[24];
+  std::snprintf(b, sizeof b, "run-%03d", id);
+  return b;
+}
+
+std::string result_to_journal(const GroupResult& r, int group) {
+  return result_to_json(r, group).dump() + "\n";
+}
+
+bool result_from_journal(const std::string& text, const GroupSpec& g, GroupResult& out) {
+  try {
+    return parse_result(core::parse_json(text), g, out);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+OutputFolder open_output(const CampaignOptions& opt, const CampaignPlan& plan) {
+  OutputFolder o;
+  o.dir = opt.out_dir;
+  const fs::path& dir = o.dir;
   const fs::path manifest_path = dir / "campaign.json";
   const fs::path results_path = dir / "results.csv";
   std::error_code ec;
@@ -384,58 +405,81 @@ CampaignSummary run_campaign(const CampaignOptions& opt, GroupRunner& runner) {
                            "choose a writable folder");
   if (!have_manifest) core::write_file_atomic(manifest_path, plan.manifest().dump(2) + "\n");
 
-  CampaignSummary sum;
-  sum.runs = int(plan.groups.size());
-  sum.rows = int(plan.rows.size());
-  for (const auto& g : plan.groups) sum.lanes += int(g.lane_names.size());
-  std::vector<GroupResult> results(plan.groups.size());
-  std::vector<bool> done(plan.groups.size(), false);
+  o.sum.runs = int(plan.groups.size());
+  o.sum.rows = int(plan.rows.size());
+  for (const auto& g : plan.groups) o.sum.lanes += int(g.lane_names.size());
+  o.results.resize(plan.groups.size());
+  o.done.assign(plan.groups.size(), false);
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
     const fs::path journal = dir / "runs" / (run_name(int(g)) + ".json");
     if (fs::exists(plan.groups[g].h5_path, ec) &&
-        load_result(journal, plan.groups[g], results[g])) {
-      done[g] = true;
-      ++sum.runs_resumed;
+        load_result(journal, plan.groups[g], o.results[g])) {
+      o.done[g] = true;
+      ++o.sum.runs_resumed;
     }
   }
-  if (opt.log && sum.runs_resumed > 0)
-    opt.log("campaign: resuming, " + std::to_string(sum.runs_resumed) + " of " +
-            std::to_string(sum.runs) + " runs already done");
-  int finished = sum.runs_resumed, ran = 0;
+  if (opt.log && o.sum.runs_resumed > 0)
+    opt.log("campaign: resuming, " + std::to_string(o.sum.runs_resumed) + " of " +
+            std::to_string(o.sum.runs) + " runs already done");
+  return o;
+}
+
+GroupResult run_group(GroupRunner& runner, const GroupSpec& spec, const fs::path& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GroupResult r = runner.run(spec);
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (r.lanes.size() != spec.lane_names.size())
+    throw core::InternalError(run_name(spec.id) + ": the runner returned " +
+                              std::to_string(r.lanes.size()) + " lanes, expected " +
+                              std::to_string(spec.lane_names.size()));
+  core::write_file_atomic(dir / "runs" / (run_name(spec.id) + ".json"),
+                          result_to_journal(r, spec.id));
+  return r;
+}
+
+std::string progress_line(int finished, int runs, const GroupSpec& spec, const GroupResult& r,
+                          double eta_s, const std::string& where) {
+  return "campaign: " + std::to_string(finished) + "/" + std::to_string(runs) + " runs done (" +
+         run_name(spec.id) + where + ": " + std::to_string(spec.lane_names.size()) + " lanes, " +
+         core::format_duration(r.wall_time_s) + "), ETA " + core::format_duration(eta_s);
+}
+
+void write_results(const CampaignOptions& opt, const CampaignPlan& plan, OutputFolder& o,
+                   std::chrono::steady_clock::time_point start) {
+  const fs::path results_path = o.dir / "results.csv";
+  core::write_file_atomic(results_path, results_csv(plan, o.results));
+  o.sum.results_path = results_path.string();
+  o.sum.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (opt.log)
+    opt.log("campaign: " + std::to_string(o.sum.rows) + " rows written to " + o.sum.results_path);
+}
+
+}  // namespace detail
+
+CampaignSummary run_campaign(const CampaignOptions& opt, GroupRunner& runner) {
+  const auto start = std::chrono::steady_clock::now();
+  const CampaignPlan plan = plan_campaign(opt);
+  detail::OutputFolder o = detail::open_output(opt, plan);
+  int finished = o.sum.runs_resumed, ran = 0;
   double ran_time = 0.0;
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
-    if (done[g]) continue;
+    if (o.done[g]) continue;
     const auto& spec = plan.groups[g];
     if (opt.log)
-      opt.log("campaign: " + run_name(spec.id) + " starting (" +
+      opt.log("campaign: " + detail::run_name(spec.id) + " starting (" +
               std::to_string(spec.lane_names.size()) + " lanes)");
-    const auto t0 = std::chrono::steady_clock::now();
-    GroupResult r = runner.run(spec);
-    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (r.lanes.size() != spec.lane_names.size())
-      throw core::InternalError(run_name(spec.id) + ": the runner returned " +
-                                std::to_string(r.lanes.size()) + " lanes, expected " +
-                                std::to_string(spec.lane_names.size()));
-    core::write_file_atomic(dir / "runs" / (run_name(spec.id) + ".json"),
-                            result_to_json(r, spec.id).dump() + "\n");
-    results[g] = std::move(r);
+    o.results[g] = detail::run_group(runner, spec, o.dir);
+    o.done[g] = true;
     ++finished;
     ++ran;
-    ran_time += results[g].wall_time_s;
-    if (opt.log) {
-      const double eta = ran_time / ran * (sum.runs - finished);
-      opt.log("campaign: " + std::to_string(finished) + "/" + std::to_string(sum.runs) +
-              " runs done (" + run_name(spec.id) + ": " + std::to_string(spec.lane_names.size()) +
-              " lanes, " + core::format_duration(results[g].wall_time_s) + "), ETA " +
-              core::format_duration(eta));
-    }
+    ran_time += o.results[g].wall_time_s;
+    if (opt.log)
+      opt.log(detail::progress_line(finished, o.sum.runs, spec, o.results[g],
+                                    ran_time / ran * (o.sum.runs - finished), ""));
   }
-  core::write_file_atomic(results_path, results_csv(plan, results));
-  sum.results_path = results_path.string();
-  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (opt.log)
-    opt.log("campaign: " + std::to_string(sum.rows) + " rows written to " + sum.results_path);
-  return sum;
+  detail::write_results(opt, plan, o, start);
+  return o.sum;
 }
 
 }  // namespace icedrill::engine::campaign

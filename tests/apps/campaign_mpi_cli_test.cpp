@@ -1,0 +1,139 @@
+// `mpirun -np 2 icedrill campaign` with the real engine on the tiny scenario of
+// campaign_cli_test.cpp (≈ 100 spheres, 0.02 s of drilling, three mechanical runs): the same
+// results.csv, byte for byte, as one process, even though the ranks settle their beds in
+// their own caches; and bad input under mpirun is exit 2 with one line and nothing written.
+// Skipped, with the reason printed, where mpirun is missing or the build has no MPI.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "icedrill/core/json_io.h"
+#include "support/cli.h"
+
+namespace fs = std::filesystem;
+namespace core = icedrill::core;
+namespace itest = icedrill::testing;
+using icedrill::testing::run_cli;
+
+namespace {
+
+core::Json tiny_scenario(const fs::path& cache) {
+  core::Json d = core::Json::parse(R"({
+    "schema_version": 1,
+    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
+            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
+            "settle": {"max_time_s": 0.5}},
+    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 5,
+                           "initial_temperature_c": -180},
+                  "drill": {"thermal_conductivity": 50, "specific_heat": 5,
+                            "initial_temperature_c": 20}},
+    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
+              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
+    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
+                 "phases": [{"type": "drill", "duration_s": 0.02}]},
+    "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
+             "probe_interval_s": 0.001},
+    "output": {"series_interval_s": 0.001, "snapshot_interval_s": 0}
+  })");
+  d["bed"]["cache_dir"] = cache.string();
+  return d;
+}
+
+const char* kMap = R"({"schema_version": 1,
+  "bindings": {"Kp": "materials.soil.thermal_conductivity",
+               "Cg": "materials.drill.specific_heat", "rpm": "protocol.rpm"},
+  "times_s": [0.01, 0.02]})";
+
+// Two rpm levels with two thermal settings each, and the centre: three mechanical runs, one
+// bed (the bed parameters do not vary), so both ranks need it at once.
+const char* kDesign =
+    "std_order,run_order,block,point_type,Kp,Cg,rpm\n"
+    "1,1,1,factorial,50,3,200\n"
+    "2,2,1,factorial,150,8,200\n"
+    "3,3,1,factorial,50,8,400\n"
+    "4,4,1,factorial,150,3,400\n"
+    "5,5,1,center,100,5,300\n";
+
+std::string skip_reason() {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) return "mpirun is not on PATH";
+  // `icedrill campaign --help` names mpirun only in a build with MPI.
+  const auto help = run_cli("campaign --help");
+  if (help.out.find("MPI: yes") == std::string::npos) return "this icedrill was built without MPI";
+  return "";
+}
+
+struct Shell {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+Shell shell(const std::string& cmd, const fs::path& dir) {
+  const fs::path out = dir / "shell.out", err = dir / "shell.err";
+  const int status = std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  Shell r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = itest::slurp(out);
+  r.err = itest::slurp(err);
+  return r;
+}
+
+struct Case {
+  fs::path dir;
+  explicit Case(const std::string& name, const std::string& map = kMap) {
+    dir = itest::temp_dir("campaign-mpi-cli-" + name);
+    // Separate bed caches: the one-process run's must not serve the ranks.
+    std::ofstream(dir / "serial.json") << tiny_scenario(dir / "cache-serial").dump(2);
+    std::ofstream(dir / "mpi.json") << tiny_scenario(dir / "cache-mpi").dump(2);
+    std::ofstream(dir / "map.json") << map;
+    std::ofstream(dir / "design.csv") << kDesign;
+  }
+  ~Case() { fs::remove_all(dir); }
+  std::string args(const std::string& scenario, const std::string& out) const {
+    return "campaign --design '" + (dir / "design.csv").string() + "' --scenario '" +
+           (dir / scenario).string() + "' --map '" + (dir / "map.json").string() + "' -o '" +
+           (dir / out).string() + "' ";
+  }
+  Shell mpirun(const std::string& args) const {
+    return shell(std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 300 "
+                             "mpirun -q --oversubscribe -np 2 '") +
+                     ICEDRILL_BIN + "' " + args,
+                 dir);
+  }
+};
+
+}  // namespace
+
+TEST(CampaignMpiCli, TwoRanksWithTheEngineWriteTheSameResultsAsOneProcess) {
+  const std::string why = skip_reason();
+  if (!why.empty()) GTEST_SKIP() << "MPI test skipped: " << why;
+  Case c("equal");
+  const auto serial = run_cli(c.args("serial.json", "serial") + "-q");
+  ASSERT_EQ(serial.exit_code, 0) << serial.err;
+  const Shell r = c.mpirun(c.args("mpi.json", "mpi") + "--json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto sum = core::parse_json(r.out);
+  EXPECT_EQ(sum["ranks"].get<int>(), 2);
+  EXPECT_EQ(sum["runs"].get<int>(), 3);
+  EXPECT_NE(r.err.find("on rank 1:"), std::string::npos) << r.err;
+  const std::string expected = itest::slurp(c.dir / "serial" / "results.csv");
+  ASSERT_FALSE(expected.empty());
+  EXPECT_EQ(itest::slurp(c.dir / "mpi" / "results.csv"), expected);
+  for (const char* f : {"run-000.h5", "run-001.h5", "run-002.h5"})
+    EXPECT_TRUE(fs::exists(c.dir / "mpi" / f)) << f;
+}
+
+TEST(CampaignMpiCli, BadInputUnderMpirunIsExit2WithOneLine) {
+  const std::string why = skip_reason();
+  if (!why.empty()) GTEST_SKIP() << "MPI test skipped: " << why;
+  std::string map = kMap;
+  map.replace(map.find("protocol.rpm"), 12, "protocol.rmp");
+  Case c("bad", map);
+  const Shell r = c.mpirun(c.args("mpi.json", "out"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(itest::line_count(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("icedrill: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("protocol.rmp"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(c.dir / "out"));
+}
