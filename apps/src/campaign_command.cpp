@@ -30,8 +30,7 @@ void run_campaign_command(CampaignArgs& a) {
     return;
   }
   std::cout << "runs      " << sum.runs << " (" << sum.runs_resumed << " resumed"
-            << (sum.ranks > 1 ? ", over " + std::to_string(sum.ranks) + " MPI ranks" : "")
-            << ")\n"
+            << (sum.ranks > 1 ? ", over " + std::to_string(sum.ranks) + " MPI ranks" : "") << ")\n"
             << "lanes     " << sum.lanes << "\n"
             << "rows      " << sum.rows << "\n"
             << "wall time " << sum.wall_time_s << " s\n"

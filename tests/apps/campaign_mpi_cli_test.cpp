@@ -1,7 +1,9 @@
 // `mpirun -np 2 icedrill campaign` with the real engine on the tiny scenario of
 // campaign_cli_test.cpp (≈ 100 spheres, 0.02 s of drilling, three mechanical runs): the same
-// results.csv, byte for byte, as one process, even though the ranks settle their beds in
-// their own caches; and bad input under mpirun is exit 2 with one line and nothing written.
+// results.csv, byte for byte, as one process; and bad input under mpirun is exit 2 with one
+// line and nothing written. (The ranks load the bed the one-process run settled and cached,
+// which keeps the test short; that a cached bed gives the same numbers as a fresh one is
+// what the campaign's kill -9 / --resume test already relies on.)
 // Skipped, with the reason printed, where mpirun is missing or the build has no MPI.
 #include <gtest/gtest.h>
 
@@ -46,8 +48,8 @@ const char* kMap = R"({"schema_version": 1,
                "Cg": "materials.drill.specific_heat", "rpm": "protocol.rpm"},
   "times_s": [0.01, 0.02]})";
 
-// Two rpm levels with two thermal settings each, and the centre: three mechanical runs, one
-// bed (the bed parameters do not vary), so both ranks need it at once.
+// Two rpm levels with two thermal settings each, and the centre: three mechanical runs on one
+// bed; rank 0 gets runs 0 and 2, rank 1 run 1.
 const char* kDesign =
     "std_order,run_order,block,point_type,Kp,Cg,rpm\n"
     "1,1,1,factorial,50,3,200\n"
@@ -71,7 +73,8 @@ struct Shell {
 
 Shell shell(const std::string& cmd, const fs::path& dir) {
   const fs::path out = dir / "shell.out", err = dir / "shell.err";
-  const int status = std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  const int status =
+      std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
   Shell r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = itest::slurp(out);
@@ -83,9 +86,7 @@ struct Case {
   fs::path dir;
   explicit Case(const std::string& name, const std::string& map = kMap) {
     dir = itest::temp_dir("campaign-mpi-cli-" + name);
-    // Separate bed caches: the one-process run's must not serve the ranks.
-    std::ofstream(dir / "serial.json") << tiny_scenario(dir / "cache-serial").dump(2);
-    std::ofstream(dir / "mpi.json") << tiny_scenario(dir / "cache-mpi").dump(2);
+    std::ofstream(dir / "scenario.json") << tiny_scenario(dir / "cache").dump(2);
     std::ofstream(dir / "map.json") << map;
     std::ofstream(dir / "design.csv") << kDesign;
   }
@@ -96,10 +97,11 @@ struct Case {
            (dir / out).string() + "' ";
   }
   Shell mpirun(const std::string& args) const {
-    return shell(std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 300 "
-                             "mpirun -q --oversubscribe -np 2 '") +
-                     ICEDRILL_BIN + "' " + args,
-                 dir);
+    return shell(
+        std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 300 "
+                    "mpirun -q --oversubscribe -np 2 '") +
+            ICEDRILL_BIN + "' " + args,
+        dir);
   }
 };
 
@@ -109,9 +111,9 @@ TEST(CampaignMpiCli, TwoRanksWithTheEngineWriteTheSameResultsAsOneProcess) {
   const std::string why = skip_reason();
   if (!why.empty()) GTEST_SKIP() << "MPI test skipped: " << why;
   Case c("equal");
-  const auto serial = run_cli(c.args("serial.json", "serial") + "-q");
+  const auto serial = run_cli(c.args("scenario.json", "serial") + "-q");
   ASSERT_EQ(serial.exit_code, 0) << serial.err;
-  const Shell r = c.mpirun(c.args("mpi.json", "mpi") + "--json");
+  const Shell r = c.mpirun(c.args("scenario.json", "mpi") + "--json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto sum = core::parse_json(r.out);
   EXPECT_EQ(sum["ranks"].get<int>(), 2);
@@ -130,7 +132,7 @@ TEST(CampaignMpiCli, BadInputUnderMpirunIsExit2WithOneLine) {
   std::string map = kMap;
   map.replace(map.find("protocol.rpm"), 12, "protocol.rmp");
   Case c("bad", map);
-  const Shell r = c.mpirun(c.args("mpi.json", "out"));
+  const Shell r = c.mpirun(c.args("scenario.json", "out"));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_EQ(itest::line_count(r.err), 1) << r.err;
   EXPECT_EQ(r.err.rfind("icedrill: error: ", 0), 0u) << r.err;

@@ -12,6 +12,7 @@
 #include <fstream>
 
 #include "campaign_fake_runner.h"
+#include "icedrill/core/error.h"
 #include "icedrill/core/json_io.h"
 #include "icedrill/engine/campaign/distributed.h"
 #include "support/cli.h"
@@ -46,8 +47,8 @@ std::string design() {
   for (int i = 0; i < 20; ++i) {
     const int n = i + 1;
     d += std::to_string(n) + "," + std::to_string(n) + ",1," + (i == 19 ? "center" : "factorial") +
-         "," + std::to_string(10 + 7 * (i % 3)) + ".5," + std::to_string(400 + 25 * (i % 2)) +
-         "," + std::to_string(100 + 10 * (i % 7)) + "\n";
+         "," + std::to_string(10 + 7 * (i % 3)) + ".5," + std::to_string(400 + 25 * (i % 2)) + "," +
+         std::to_string(100 + 10 * (i % 7)) + "\n";
   }
   return d;
 }
@@ -60,7 +61,8 @@ struct Shell {
 // Runs a shell command line, capturing its exit code, stdout and stderr.
 Shell shell(const std::string& cmd, const fs::path& dir) {
   const fs::path out = dir / "shell.out", err = dir / "shell.err";
-  const int status = std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  const int status =
+      std::system((cmd + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
   Shell r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = itest::slurp(out);
@@ -71,7 +73,9 @@ Shell shell(const std::string& cmd, const fs::path& dir) {
 }
 
 // icedrill_campaign_fake, built beside this test binary (tests/engine/CMakeLists.txt).
-fs::path fake_program() { return fs::read_symlink("/proc/self/exe").parent_path() / "icedrill_campaign_fake"; }
+fs::path fake_program() {
+  return fs::read_symlink("/proc/self/exe").parent_path() / "icedrill_campaign_fake";
+}
 
 // Why the MPI tests cannot run here, or empty.
 std::string skip_reason() {
@@ -103,12 +107,13 @@ struct MpiCase {
   // (exit 124) instead of stalling the suite. -q: mpirun adds no banner of its own.
   Shell mpirun(int ranks, const std::string& out, const std::string& extra = "") const {
     const auto o = options(out);
-    return shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 mpirun -q "
-                 "--oversubscribe -np " +
-                     std::to_string(ranks) + " '" + fake_program().string() + "' '" +
-                     o.design_path + "' '" + o.scenario_path + "' '" + o.map_path + "' '" +
-                     o.out_dir + "' --replicate-seeds 2 " + extra,
-                 dir);
+    return shell(
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 mpirun -q "
+        "--oversubscribe -np " +
+            std::to_string(ranks) + " '" + fake_program().string() + "' '" + o.design_path + "' '" +
+            o.scenario_path + "' '" + o.map_path + "' '" + o.out_dir + "' --replicate-seeds 2 " +
+            extra,
+        dir);
   }
   std::string serial_results() const {
     itest::FakeRunner runner;
@@ -124,9 +129,9 @@ int count(const std::string& s, const std::string& needle) {
   return n;
 }
 
-#define SKIP_WITHOUT_MPI()                                      \
-  do {                                                          \
-    const std::string why = skip_reason();                      \
+#define SKIP_WITHOUT_MPI()                                         \
+  do {                                                             \
+    const std::string why = skip_reason();                         \
     if (!why.empty()) GTEST_SKIP() << "MPI test skipped: " << why; \
   } while (0)
 
@@ -229,27 +234,37 @@ TEST(CampaignMpi, BadInputExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_FALSE(fs::exists(c.dir / "out"));
 }
 
-TEST(CampaignMpi, AFailingRunOnEitherRankStopsEveryRank) {
-  SKIP_WITHOUT_MPI();
-  MpiCase c("fail");
+// Run `run` fails on rank `rank`: exit 1 with one line (not a hang: timeout would give 124),
+// no results.csv, fewer than all runs journalled, and --resume then finishes the same table.
+void failing_run_stops_every_rank(int run, int rank) {
+  MpiCase c("fail-" + std::to_string(run));
   const std::string expected = c.serial_results();
-  // Run 1 goes to rank 1, run 2 to rank 0 (round-robin). 50 ms per run: the other rank is
-  // inside a run when the failure comes, finishes it, and starts no more.
-  for (const auto& [run, rank] : {std::pair{1, 1}, std::pair{2, 0}}) {
-    const std::string out = "fail-" + std::to_string(run);
-    const Shell r = c.mpirun(2, out, "--quiet --sleep-ms 50 --fail-run " + std::to_string(run));
-    EXPECT_EQ(r.exit_code, 1) << r.err;  // an internal failure, not a hang (timeout: 124)
-    EXPECT_EQ(itest::line_count(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find("injected failure"), std::string::npos) << r.err;
-    if (rank == 1) EXPECT_NE(r.err.find("MPI rank 1 of 2"), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(c.dir / out / "results.csv"));
-    // Stopped early: fewer than the 9 runs journalled, and --resume finishes the table.
-    int journalled = 0;
-    for (const auto& e : fs::directory_iterator(c.dir / out / "runs"))
-      journalled += e.path().extension() == ".json";
-    EXPECT_LT(journalled, 9);
-    const Shell resumed = c.mpirun(2, out, "--quiet --resume");
-    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-    EXPECT_EQ(itest::slurp(c.dir / out / "results.csv"), expected);
+  // 50 ms per run: the other rank is inside a run when the failure comes, finishes it, and
+  // starts no more.
+  const Shell r = c.mpirun(2, "out", "--quiet --sleep-ms 50 --fail-run " + std::to_string(run));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(itest::line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("injected failure"), std::string::npos) << r.err;
+  if (rank != 0) {
+    EXPECT_NE(r.err.find("MPI rank " + std::to_string(rank) + " of 2"), std::string::npos) << r.err;
   }
+  EXPECT_FALSE(fs::exists(c.dir / "out" / "results.csv"));
+  int journalled = 0;
+  for (const auto& e : fs::directory_iterator(c.dir / "out" / "runs"))
+    journalled += e.path().extension() == ".json";
+  EXPECT_LT(journalled, 9);
+  const Shell resumed = c.mpirun(2, "out", "--quiet --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(itest::slurp(c.dir / "out" / "results.csv"), expected);
+}
+
+// Round-robin: run 1 is rank 1's first, run 2 rank 0's second.
+TEST(CampaignMpi, AFailingRunOnRankOneStopsEveryRank) {
+  SKIP_WITHOUT_MPI();
+  failing_run_stops_every_rank(1, 1);
+}
+
+TEST(CampaignMpi, AFailingRunOnRankZeroStopsEveryRank) {
+  SKIP_WITHOUT_MPI();
+  failing_run_stops_every_rank(2, 0);
 }

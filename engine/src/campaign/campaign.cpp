@@ -11,11 +11,11 @@
 #include <map>
 #include <optional>
 
+#include "campaign_internal.h"
 #include "icedrill/core/atomic_file.h"
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/engine/scenario.h"
-#include "campaign_internal.h"
 
 namespace icedrill::engine::campaign {
 namespace fs = std::filesystem;
@@ -346,8 +346,9 @@ std::string results_csv(const CampaignPlan& plan, const std::vector<GroupResult>
 }
 
 core::Json CampaignSummary::to_json() const {
-  return {{"runs", runs}, {"runs_resumed", runs_resumed}, {"lanes", lanes},      {"rows", rows},
-          {"ranks", ranks}, {"wall_time_s", wall_time_s},   {"results", results_path}};
+  return {
+      {"runs", runs},   {"runs_resumed", runs_resumed}, {"lanes", lanes},         {"rows", rows},
+      {"ranks", ranks}, {"wall_time_s", wall_time_s},   {"results", results_path}};
 }
 
 namespace detail {

@@ -32,8 +32,7 @@ struct OutputFolder {
 OutputFolder open_output(const CampaignOptions& opt, const CampaignPlan& plan);
 
 // Runs one mechanical run, times it, checks its lanes and journals it (atomically).
-GroupResult run_group(GroupRunner& runner, const GroupSpec& spec,
-                      const std::filesystem::path& dir);
+GroupResult run_group(GroupRunner& runner, const GroupSpec& spec, const std::filesystem::path& dir);
 
 // "campaign: 3/7 runs done (run-002<where>: 25 lanes, 41.2 s), ETA 2m 44s".
 std::string progress_line(int finished, int runs, const GroupSpec& spec, const GroupResult& r,

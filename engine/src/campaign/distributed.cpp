@@ -28,7 +28,7 @@
 #include "icedrill/core/json_io.h"
 
 #ifdef ICEDRILL_HAVE_MPI
-#define OMPI_SKIP_MPICXX 1   // the C API only: no deprecated C++ bindings
+#define OMPI_SKIP_MPICXX 1  // the C API only: no deprecated C++ bindings
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #endif
@@ -275,7 +275,8 @@ CampaignSummary run_root(const CampaignOptions& opt, GroupRunner& runner, int si
     if (!o.done[g]) share[std::size_t(k++ % size)].push_back(int(g));
   for (int r = 1; r < size; ++r) {
     core::Json groups = core::Json::array();
-    for (int g : share[std::size_t(r)]) groups.push_back(spec_to_json(plan->groups[std::size_t(g)]));
+    for (int g : share[std::size_t(r)])
+      groups.push_back(spec_to_json(plan->groups[std::size_t(g)]));
     out.send(r, kPlan,
              core::Json{{"ok", true}, {"out_dir", o.dir.string()}, {"groups", groups}}.dump());
   }
@@ -435,8 +436,8 @@ CampaignSummary run_campaign_mpi(const CampaignOptions& opt, GroupRunner& runner
   std::exception_ptr failure;
   CampaignSummary sum;
   try {
-    sum = mpi.rank() == 0 ? run_root(opt, runner, mpi.size(), failure)
-                          : run_rank(runner, mpi.size());
+    sum =
+        mpi.rank() == 0 ? run_root(opt, runner, mpi.size(), failure) : run_rank(runner, mpi.size());
   } catch (...) {
     const auto [code, message] = describe(std::current_exception());
     std::cerr << "icedrill: error: " << message << " (MPI rank " << mpi.rank() << ")\n";

@@ -52,8 +52,8 @@ CampaignPlan plan_campaign(const CampaignOptions& opt);
 
 struct CampaignSummary {
   int runs = 0, runs_resumed = 0, lanes = 0, rows = 0;
-  int ranks = 1;      // MPI ranks that shared the runs (distributed.h)
-  bool root = true;   // false on MPI ranks other than 0: they report nothing
+  int ranks = 1;     // MPI ranks that shared the runs (distributed.h)
+  bool root = true;  // false on MPI ranks other than 0: they report nothing
   double wall_time_s = 0.0;
   std::string results_path;
   core::Json to_json() const;
