@@ -5,7 +5,14 @@
 // double), so each mpirun takes about as long as Open MPI's start-up. Skipped, with the
 // reason printed, where this build has no MPI or mpirun is not on PATH.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <vector>
 
 #include <cstdlib>
 #include <filesystem>
@@ -105,15 +112,16 @@ struct MpiCase {
   }
   // The fake campaign as `ranks` MPI ranks; `timeout 120` so that a hang fails the test
   // (exit 124) instead of stalling the suite. -q: mpirun adds no banner of its own.
-  Shell mpirun(int ranks, const std::string& out, const std::string& extra = "") const {
+  std::string command(int ranks, const std::string& out, const std::string& extra) const {
     const auto o = options(out);
-    return shell(
-        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 mpirun -q "
-        "--oversubscribe -np " +
-            std::to_string(ranks) + " '" + fake_program().string() + "' '" + o.design_path + "' '" +
-            o.scenario_path + "' '" + o.map_path + "' '" + o.out_dir + "' --replicate-seeds 2 " +
-            extra,
-        dir);
+    return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 mpirun -q "
+           "--oversubscribe -np " +
+           std::to_string(ranks) + " '" + fake_program().string() + "' '" + o.design_path + "' '" +
+           o.scenario_path + "' '" + o.map_path + "' '" + o.out_dir + "' --replicate-seeds 2 " +
+           extra;
+  }
+  Shell mpirun(int ranks, const std::string& out, const std::string& extra = "") const {
+    return shell(command(ranks, out, extra), dir);
   }
   std::string serial_results() const {
     itest::FakeRunner runner;
@@ -122,6 +130,14 @@ struct MpiCase {
     return itest::slurp(dir / "serial" / "results.csv");
   }
 };
+
+int journalled(const fs::path& out) {
+  int n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "runs", ec))
+    n += e.path().extension() == ".json";
+  return n;
+}
 
 int count(const std::string& s, const std::string& needle) {
   int n = 0;
@@ -249,10 +265,7 @@ void failing_run_stops_every_rank(int run, int rank) {
     EXPECT_NE(r.err.find("MPI rank " + std::to_string(rank) + " of 2"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(c.dir / "out" / "results.csv"));
-  int journalled = 0;
-  for (const auto& e : fs::directory_iterator(c.dir / "out" / "runs"))
-    journalled += e.path().extension() == ".json";
-  EXPECT_LT(journalled, 9);
+  EXPECT_LT(journalled(c.dir / "out"), 9);
   const Shell resumed = c.mpirun(2, "out", "--quiet --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(itest::slurp(c.dir / "out" / "results.csv"), expected);
@@ -267,4 +280,76 @@ TEST(CampaignMpi, AFailingRunOnRankOneStopsEveryRank) {
 TEST(CampaignMpi, AFailingRunOnRankZeroStopsEveryRank) {
   SKIP_WITHOUT_MPI();
   failing_run_stops_every_rank(2, 0);
+}
+
+// Children of a process (from /proc), and whether a process is gone (or a zombie: dead).
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> kids;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    std::string stat;
+    std::getline(in, stat);
+    const auto close = stat.rfind(')');  // "pid (comm) state ppid ..."
+    if (close == std::string::npos) continue;
+    char state = 0;
+    int ppid = 0;
+    if (std::sscanf(stat.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == parent)
+      kids.push_back(pid_t(std::stoi(name)));
+  }
+  return kids;
+}
+
+bool gone(pid_t p) {
+  std::ifstream in("/proc/" + std::to_string(p) + "/stat");
+  std::string stat;
+  if (!std::getline(in, stat)) return true;
+  const auto close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] == 'Z';
+}
+
+TEST(CampaignMpi, KillNineOfTheWholeJobThenResumeGivesTheSameTable) {
+  SKIP_WITHOUT_MPI();
+  MpiCase c("kill");
+  const std::string expected = c.serial_results();
+  // mpirun and its two ranks, killed with SIGKILL as soon as two runs are journalled: 300 ms
+  // per run, so at least two rounds of runs are still to come, and the kill lands inside runs
+  // or journal writes. (Open MPI puts each rank in a process group of its own, so the ranks
+  // are found as mpirun's children and killed by their ids, each one we started.)
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd =
+        "exec " + c.command(2, "killed", "--quiet --sleep-ms 300") + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto waited = [&] { return std::chrono::steady_clock::now() - t0; };
+  int status = 0;
+  while (journalled(c.dir / "killed") < 2 && waited() < std::chrono::seconds(60)) {
+    ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the job ended before the kill";
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  // sh execs env, env execs timeout; timeout forks mpirun, mpirun the ranks.
+  std::vector<pid_t> job{pid};
+  for (std::size_t i = 0; i < job.size(); ++i)
+    for (pid_t k : children_of(job[i])) job.push_back(k);
+  EXPECT_GE(job.size(), 4u) << "timeout, mpirun and two ranks";
+  for (pid_t p : job) ::kill(p, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status));
+  for (pid_t p : job)
+    while (!gone(p) && waited() < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (pid_t p : job) EXPECT_TRUE(gone(p)) << p;
+  EXPECT_FALSE(fs::exists(c.dir / "killed" / "results.csv"));
+  const int kept = journalled(c.dir / "killed");
+  EXPECT_GE(kept, 2);
+  EXPECT_LT(kept, 9);
+  const Shell r = c.mpirun(2, "killed", "--resume");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(core::parse_json(r.out)["runs_resumed"].get<int>(), kept);
+  EXPECT_EQ(itest::slurp(c.dir / "killed" / "results.csv"), expected);
 }
