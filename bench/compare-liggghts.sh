@@ -14,6 +14,7 @@
 # Usage: bench/compare-liggghts.sh [work-folder]   (ICEDRILL=path/to/icedrill to override)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+if [[ ${1:-} == --heat ]]; then shift; exec "$here/compare-liggghts-heat.sh" "$@"; fi
 ICEDRILL=${ICEDRILL:-$here/../build/bin/icedrill}
 LIGGGHTS=${LIGGGHTS:-liggghts}
 work=${1:-${TMPDIR:-/tmp}/icedrill-compare-liggghts}
