@@ -49,7 +49,7 @@ fi
 cp in.bed in.bed_heat a/
 
 # The split plane and the icedrill heat scenarios for this bed.
-read -r zsplit tip0 < <(python3 - <<'PY'
+read -r zsplit ncold < <(python3 - <<'PY'
 import json, re
 lines = open("a/bed.data").read().split("Atoms", 1)[1].split("Velocities", 1)[0].splitlines()
 z = sorted(float(l.split()[6]) for l in lines if len(l.split()) >= 7)
@@ -57,20 +57,22 @@ n = len(z)
 # Widest gap between consecutive centre heights among the middle 10 % of the bed.
 k = max(range(int(0.45 * n), int(0.55 * n)), key=lambda q: z[q] - z[q - 1])
 zs = 0.5 * (z[k - 1] + z[k])
-tip0 = float(re.search(r"variable tip0 equal (\S+)", open("a/case.vars").read()).group(1))
-print(f"{zs:.17g} {tip0:.17g}")
+# With drill.geometry "none" the mechanics holds the absent drill's tip at z = 0; the heat
+# sample region is relative to it. The count below is checked against icedrill's region.
+print(f"{zs:.17g} {sum(1 for v in z if v < zs)}")
 PY
 )
-python3 - "$zsplit" "$tip0" "$K" "$C" <<'PY'
+python3 - "$zsplit" "$K" "$C" <<'PY'
 import json, sys
-zs, tip0, k, c = map(float, sys.argv[1:])
+zs, k, c = map(float, sys.argv[1:])
+tip0 = 0.0
 d = json.load(open("case_bed_heat.json"))
 d["materials"]["soil"].update(thermal_conductivity=k, specific_heat=c,
                               initial_temperature_c=100.0 - 273.15)
 h = d["heat"]
 h["initial_regions"] = [{"box_mm": [-1e3, 1e3, -1e3, 1e3, 1e3 * zs, 1e3],
                          "temperature_c": 300.0 - 273.15}]
-# The sample region (coaxial, relative to the drill tip, which stays at tip0): from 1 mm below
+# The sample region (coaxial, relative to the drill tip at tip0): from 1 mm below
 # the floor up to the split plane, wider than the bucket.
 h["sample"] = {"diameter_mm": 200.0, "offset_mm": 1e3 * (-0.001 - tip0),
                "height_mm": 1e3 * (zs + 0.001)}
@@ -107,9 +109,9 @@ for ((rep = 1; rep <= REPS; ++rep)); do
   ice mech case_bed.json
 done
 
-python3 - "$steps" "$REPS" <<'PY'
+python3 - "$steps" "$REPS" "$ncold" <<'PY'
 import json, re, statistics, sys
-steps, reps = int(sys.argv[1]), int(sys.argv[2])
+steps, reps, ncold = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 def lig(tag, rep):
     out = open(f"a/lig_{tag}_{rep}.out").read()
     c0, c1 = map(float, open(f"a/lig_{tag}_{rep}.cpu").read().split())
@@ -123,6 +125,11 @@ _, _, chk_mech = lig("mech", 1)
 sub, every, mech = ice("sub", 1), ice("every", 1), ice("mech", 1)
 n = sub["particles"]
 assert n == natoms and sub["steps"] == steps == every["steps"] == mech["steps"], (n, natoms)
+for j in (sub, every):
+    got = j["lanes"][0]["sample_particles"]
+    if got != ncold:
+        sys.exit(f"icedrill's sample region holds {got} particles, the cold half {ncold}: "
+                 "the region does not match the cold half (drill tip not at z = 0?)")
 def rise(j):  # cold half's mean temperature rise, K (initial 100 K)
     return j["lanes"][0]["sample_mean_temperature_c"] + 273.15 - 100.0
 ok = True

@@ -177,22 +177,17 @@ class HeatModelImpl final : public HeatModel {
     check_input(in, particles);
     const int L = st_.lanes;
     if (exposure_) compute_exposure(particles, drill);
-    StepContext ctx{in,
-                    particles,
-                    drill,
-                    st_,
-                    d_energy_,
-                    d_drill_energy_,
-                    d_ice_,
-                    in.t0,
-                    in.dt,
-                    LaneRow::Zero(L),
-                    LaneRow::Zero(L),
-                    LaneRow::Zero(L),
-                    ledger_};
-    LaneRow rate = LaneRow::Zero(L);
+    // The per-lane rows live in the model (no allocation per thermal step).
+    sub_t0_.setZero(L);
+    dt_sub_.setZero(L);
+    fraction_.setZero(L);
+    StepContext ctx{in,    particles, drill,   st_,     d_energy_, d_drill_energy_, d_ice_,
+                    in.t0, in.dt,     sub_t0_, dt_sub_, fraction_, ledger_};
+    LaneRow& rate = rate_;
+    rate.setZero(L);
     for (auto& t : terms_) t->add_rate(ctx, rate);
-    std::vector<int> split(std::size_t(L), 1);
+    std::vector<int>& split = split_;
+    split.assign(std::size_t(L), 1);
     int most = 1;
     for (int l = 0; l < L; ++l) {
       const double want = in.dt * rate(l) / cfg_.common.safety;
@@ -222,7 +217,7 @@ class HeatModelImpl final : public HeatModel {
         st_.ice += d_ice_;
         st_.ice_lost -= d_ice_.colwise().sum();
       }
-      derive(ctx.dt_sub > 0.0);
+      derive(ctx.dt_sub > 0.0, false);
     }
     for (auto& t : terms_) t->end_step(ctx, st_);
     for (int l = 0; l < L; ++l)
@@ -244,11 +239,18 @@ class HeatModelImpl final : public HeatModel {
   void permute(std::span<const std::int32_t> new_to_old) override {
     if (static_cast<int>(new_to_old.size()) != st_.n)
       throw core::InternalError("heat: permutation of the wrong length");
+    // One scratch field for all (a re-ordering every few list rebuilds should not allocate).
     auto perm = [&](LaneField& f) {
       if (f.rows() != st_.n) return;
-      LaneField g(f.rows(), f.cols());
-      for (int k = 0; k < st_.n; ++k) g.row(k) = f.row(new_to_old[std::size_t(k)]);
-      f.swap(g);
+      const std::size_t L = std::size_t(f.cols());
+      perm_scratch_.resize(f.rows(), f.cols());
+      const double* __restrict src = f.data();
+      double* __restrict dst = perm_scratch_.data();
+      for (int k = 0; k < st_.n; ++k) {
+        const double* from = src + std::size_t(new_to_old[std::size_t(k)]) * L;
+        std::copy(from, from + L, dst + std::size_t(k) * L);
+      }
+      f.swap(perm_scratch_);
     };
     for (LaneField* f : {&st_.energy, &st_.temperature, &st_.capacity, &st_.conductivity,
                          &st_.specific_heat, &st_.ice, &energy0_, &ice0_, &peak_, &t_init_})
@@ -350,11 +352,13 @@ class HeatModelImpl final : public HeatModel {
       if (bad(w.particle)) throw core::InternalError("heat: wall exchange with an invalid index");
   }
 
-  void derive_all() { derive(LaneRow::Ones(st_.lanes) > 0.0); }
+  void derive_all() { derive(LaneRow::Ones(st_.lanes) > 0.0, true); }
 
   // Temperatures, capacities and conductivities from the stored enthalpy, lanes in `active`.
+  // In lanes with constant properties only the temperature changes after the first call
+  // (`all`: also write their constant capacity, conductivity and specific heat).
   template <typename Mask>
-  void derive(const Mask& active) {
+  void derive(const Mask& active, bool all) {
     const int n = st_.n;
     for (int l = 0; l < st_.lanes; ++l) {
       if (!active(l)) continue;
@@ -362,13 +366,21 @@ class HeatModelImpl final : public HeatModel {
       const auto& soil = lane.soil;
       if (simple_(l) > 0.0) {
         const double c = soil.specific_heat;
+        const std::size_t L = std::size_t(st_.lanes);
+        const double* __restrict mass = st_.mass.data();
+        const double* __restrict t0 = t_init_.data() + l;
+        const double* __restrict e = st_.energy.data() + l;
+        double* __restrict t = st_.temperature.data() + l;
         for (int i = 0; i < n; ++i) {
-          const double mc = st_.mass[std::size_t(i)] * c;
-          st_.temperature(i, l) = t_init_(i, l) + st_.energy(i, l) / mc;
-          st_.capacity(i, l) = mc;
-          st_.conductivity(i, l) = soil.conductivity;
-          st_.specific_heat(i, l) = c;
+          const std::size_t k = std::size_t(i) * L;
+          t[k] = t0[k] + e[k] / (mass[i] * c);
         }
+        if (all)
+          for (int i = 0; i < n; ++i) {
+            st_.capacity(i, l) = st_.mass[std::size_t(i)] * c;
+            st_.conductivity(i, l) = soil.conductivity;
+            st_.specific_heat(i, l) = c;
+          }
       } else {
         const double dry = st_.dry_fraction(l);
         for (int i = 0; i < n; ++i) {
@@ -542,7 +554,10 @@ class HeatModelImpl final : public HeatModel {
   int substeps_ = 1;
   ThermalState st_;
   LaneField energy0_, drill_energy0_, ice0_, peak_, d_energy_, d_drill_energy_, d_ice_, t_init_;
+  LaneField perm_scratch_;
   LaneRow simple_, ice_on_, sensor_on_;
+  LaneRow sub_t0_, dt_sub_, fraction_, rate_;  // per thermal step, kept to avoid allocation
+  std::vector<int> split_;
   std::vector<char> collected_;
   std::vector<int> max_split_;
   double time_ = 0.0, next_probe_ = 0.0, drive_work_ = 0.0, torque_omega_work_ = 0.0;

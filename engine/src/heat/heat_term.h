@@ -116,9 +116,9 @@ struct StepContext {
   LaneField& d_drill_energy;  // J into each drill element
   LaneField& d_ice;           // kg of ice added to each particle (negative: sublimated)
   double t0 = 0.0, dt = 0.0;  // the thermal step
-  LaneRow sub_t0;             // start of this sub-step, per lane
-  LaneRow dt_sub;             // per lane
-  LaneRow fraction;           // dt_sub / dt: the share of the step's integrals
+  LaneRow& sub_t0;            // start of this sub-step, per lane (rows owned by the model)
+  LaneRow& dt_sub;            // per lane
+  LaneRow& fraction;          // dt_sub / dt: the share of the step's integrals
   Ledger& ledger;
 };
 

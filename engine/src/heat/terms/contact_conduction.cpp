@@ -6,6 +6,7 @@
 
 #include "../heat_term.h"
 #include "contact_moduli.h"
+#include "icedrill/core/error.h"
 
 namespace icedrill::engine::heat {
 namespace {
@@ -37,52 +38,88 @@ class ContactConduction final : public HeatTerm {
       varying_(l) = soil.k.is_constant() ? 0.0 : 1.0;
     }
     any_varying_ = (varying_ * s.on).maxCoeff() > 0.0;
-    tmp_.resize(L);
-    keff_.resize(L);
+    c_.resize(L);
+    worst_.resize(L);
   }
 
+  // Also stores each contact's mean radius over the step (a = ∫a dt / dt), which apply()
+  // reuses in every sub-step (the model calls add_rate() once per thermal step, before them).
   void add_rate(const StepContext& ctx, LaneRow& rate) override {
     const auto& st = ctx.state;
+    const auto& pairs = ctx.in.pairs;
+    const std::size_t m = pairs.size();
+    radius_.resize(m);
     sum_a_.assign(static_cast<std::size_t>(st.n), 0.0);
-    for (const auto& p : ctx.in.pairs) {
-      const double a = p.radius_time / ctx.dt;
-      sum_a_[static_cast<std::size_t>(p.i)] += a;
-      sum_a_[static_cast<std::size_t>(p.j)] += a;
+    double* __restrict sum = sum_a_.data();
+    for (std::size_t q = 0; q < m; ++q) {
+      const double a = pairs[q].radius_time / ctx.dt;
+      radius_[q] = a;
+      sum[pairs[q].i] += a;
+      sum[pairs[q].j] += a;
     }
     LaneRow kmax = k_;
     if (any_varying_) kmax = (varying_ > 0.0).select(st.conductivity.colwise().maxCoeff(), k_);
-    LaneRow worst = LaneRow::Zero(st.lanes);
+    const int L = st.lanes;
+    worst_.setZero(L);
+    double* __restrict worst = worst_.data();
+    const double* __restrict cap = st.capacity.data();
     for (int i = 0; i < st.n; ++i) {
-      const double s = sum_a_[static_cast<std::size_t>(i)];
-      if (s > 0.0) worst = worst.max(s / st.capacity.row(i));
+      const double s = sum[i];
+      if (!(s > 0.0)) continue;
+      const double* ci = cap + std::size_t(i) * std::size_t(L);
+      for (int l = 0; l < L; ++l) worst[l] = std::max(worst[l], s / ci[l]);
     }
-    rate += coef_ * kmax * worst;
+    rate += coef_ * kmax * worst_;
   }
 
   void apply(StepContext& ctx) override {
     const auto& st = ctx.state;
-    const auto& T = st.temperature;
-    const auto& K = st.conductivity;
-    const LaneRow c = coef_ * ctx.dt_sub;
-    for (const auto& p : ctx.in.pairs) {
-      const double a = p.radius_time / ctx.dt;
-      if (!(a > 0.0)) continue;
-      if (any_varying_) {
-        keff_ =
-            (varying_ > 0.0).select(2.0 * K.row(p.i) * K.row(p.j) / (K.row(p.i) + K.row(p.j)), k_);
-        tmp_ = (a * c) * keff_ * (T.row(p.j) - T.row(p.i));
-      } else {
-        tmp_ = (a * c) * k_ * (T.row(p.j) - T.row(p.i));
-      }
-      ctx.d_energy.row(p.i) += tmp_;
-      ctx.d_energy.row(p.j) -= tmp_;
-    }
+    if (radius_.size() != ctx.in.pairs.size())
+      throw core::InternalError("heat: contact_conduction applied before add_rate()");
+    c_ = coef_ * ctx.dt_sub;
+    if (any_varying_)
+      flux<true>(ctx, st);
+    else if (st.lanes == 1)
+      flux<false, 1>(ctx, st);
+    else
+      flux<false>(ctx, st);
   }
 
  private:
-  LaneRow coef_, k_, varying_, tmp_, keff_;
+  // Q = ((a c) k) (T_j − T_i) per lane and contact, c = 2 · correction · dt_sub (the same
+  // operations in the same order as a one-lane run, so lanes match separate runs to the bit).
+  // kFixedLanes > 0: the lane count known at compile time (one lane: no inner loop).
+  template <bool kVarying, int kFixedLanes = 0>
+  void flux(StepContext& ctx, const ThermalState& st) {
+    const int L = kFixedLanes > 0 ? kFixedLanes : st.lanes;
+    const auto& pairs = ctx.in.pairs;
+    const std::size_t m = pairs.size();
+    const double* __restrict T = st.temperature.data();
+    const double* __restrict K = st.conductivity.data();
+    double* __restrict dE = ctx.d_energy.data();
+    const double* __restrict c = c_.data();
+    const double* __restrict k = k_.data();
+    const double* __restrict var = varying_.data();
+    const double* __restrict rad = radius_.data();
+    for (std::size_t q = 0; q < m; ++q) {
+      const double a = rad[q];
+      if (!(a > 0.0)) continue;
+      const std::size_t i = std::size_t(pairs[q].i) * std::size_t(L),
+                        j = std::size_t(pairs[q].j) * std::size_t(L);
+      for (int l = 0; l < L; ++l) {
+        double keff = k[l];
+        if constexpr (kVarying)
+          if (var[l] > 0.0) keff = 2.0 * K[i + l] * K[j + l] / (K[i + l] + K[j + l]);
+        const double flow = (a * c[l]) * keff * (T[j + l] - T[i + l]);
+        dE[i + l] += flow;
+        dE[j + l] -= flow;
+      }
+    }
+  }
+
+  LaneRow coef_, k_, varying_, c_, worst_;
   bool any_varying_ = false;
-  std::vector<double> sum_a_;
+  std::vector<double> sum_a_, radius_;
 };
 
 }  // namespace
