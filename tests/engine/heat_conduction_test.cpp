@@ -134,6 +134,17 @@ TEST(HeatConduction, ChainAgainstFourier) {
   // 0.0075 K at N = 100 and 0.061 K at N = 40 (of the 100 K step). 0.02 K sits between.
   EXPECT_LT(worst, 0.02) << worst;
   EXPECT_GT(worst, 0.0);
+  // Conduction alone moves heat without generating or losing any: the particles' total
+  // stays at its start to round-off, and the balance is judged against the heat moved.
+  const auto res = m->results()[0];
+  EXPECT_EQ(res.generated_j, 0.0);
+  EXPECT_EQ(res.lost_j, 0.0);
+  double moved = 0.0;
+  for (int i = n / 2; i < n; ++i)
+    moved += bed.mass[std::size_t(i)] * 700.0 * (m->particle_temperatures()(i, 0) - 173.15);
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LT(std::abs(res.stored_particles_j), 1e-12 * moved) << res.stored_particles_j;
+  EXPECT_LT(res.energy_balance_relative_error, 1e-12);
 }
 
 // One particle touching element 0: the same conductance 2 k_hm a carries heat from the hotter

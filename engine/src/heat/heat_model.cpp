@@ -280,6 +280,9 @@ class HeatModelImpl final : public HeatModel {
     std::vector<LaneResult> out;
     const LaneRow stored_p = st_.energy.colwise().sum();
     const LaneRow stored_d = st_.drill_energy.colwise().sum();
+    // The heat moved between bodies (Σ |ΔE| over particles and elements): without sources
+    // and sinks (conduction alone) it is the scale of the balance's round-off.
+    const LaneRow moved = st_.energy.abs().colwise().sum() + st_.drill_energy.abs().colwise().sum();
     const LaneRow gen = ledger_.total(Ledger::Kind::kSource);
     const LaneRow lost = ledger_.total(Ledger::Kind::kSink);
     for (int l = 0; l < st_.lanes; ++l) {
@@ -313,7 +316,8 @@ class HeatModelImpl final : public HeatModel {
       r.generated_j = gen(l);
       r.lost_j = lost(l);
       const double stored = stored_p(l) + stored_d(l);
-      const double scale = std::max({std::abs(gen(l)), std::abs(stored), std::abs(lost(l))});
+      const double scale =
+          std::max({std::abs(gen(l)), std::abs(stored), std::abs(lost(l)), moved(l)});
       r.energy_balance_relative_error =
           scale > 0.0 ? std::abs(gen(l) - stored - lost(l)) / scale : 0.0;
       r.max_split = max_split_.empty() ? 1 : max_split_[std::size_t(l)];
