@@ -39,7 +39,7 @@ PY
 bins=("$ICEDRILL")
 [[ -n $ICEDRILL_B ]] && bins+=("$ICEDRILL_B")
 # Settle the bed once (not timed).
-"$ICEDRILL" simulate -s mech.json --stop-time 0 > /dev/null
+"$ICEDRILL" simulate -s mech.json -o settle.h5 --stop-time 0 > /dev/null
 for ((rep = 1; rep <= REPS; ++rep)); do
   for v in mech cond paper lanes30; do
     for b in "${!bins[@]}"; do

@@ -364,21 +364,13 @@ class HeatModelImpl final : public HeatModel {
   template <typename Mask>
   void derive(const Mask& active, bool all) {
     const int n = st_.n;
+    derive_simple(active);
     for (int l = 0; l < st_.lanes; ++l) {
       if (!active(l)) continue;
       const auto& lane = cfg_.lanes[std::size_t(l)];
       const auto& soil = lane.soil;
       if (simple_(l) > 0.0) {
         const double c = soil.specific_heat;
-        const std::size_t L = std::size_t(st_.lanes);
-        const double* __restrict mass = st_.mass.data();
-        const double* __restrict t0 = t_init_.data() + l;
-        const double* __restrict e = st_.energy.data() + l;
-        double* __restrict t = st_.temperature.data() + l;
-        for (int i = 0; i < n; ++i) {
-          const std::size_t k = std::size_t(i) * L;
-          t[k] = t0[k] + e[k] / (mass[i] * c);
-        }
         if (all)
           for (int i = 0; i < n; ++i) {
             st_.capacity(i, l) = st_.mass[std::size_t(i)] * c;
@@ -419,6 +411,35 @@ class HeatModelImpl final : public HeatModel {
         st_.drill_conductivity(e, l) = dr.k.k(t);
         st_.drill_specific_heat(e, l) = dr.cp.c(t);
       }
+    }
+  }
+
+  // T = T0 + ΔE / (m c) in the active lanes with constant properties, in one pass over the
+  // particles (each particle's lanes are contiguous).
+  template <typename Mask>
+  void derive_simple(const Mask& active) {
+    const std::size_t L = std::size_t(st_.lanes);
+    simple_c_.assign(L, 0.0);
+    std::size_t on = 0;
+    for (std::size_t l = 0; l < L; ++l)
+      if (active(int(l)) && simple_(int(l)) > 0.0) {
+        simple_c_[l] = cfg_.lanes[l].soil.specific_heat;
+        ++on;
+      }
+    if (on == 0) return;
+    const double* __restrict mass = st_.mass.data();
+    const double* __restrict c = simple_c_.data();
+    const double* __restrict t0 = t_init_.data();
+    const double* __restrict e = st_.energy.data();
+    double* __restrict t = st_.temperature.data();
+    const std::size_t n = std::size_t(st_.n);
+    if (on == L) {
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t l = 0, k = i * L; l < L; ++l, ++k) t[k] = t0[k] + e[k] / (mass[i] * c[l]);
+    } else {
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t l = 0, k = i * L; l < L; ++l, ++k)
+          if (c[l] > 0.0) t[k] = t0[k] + e[k] / (mass[i] * c[l]);
     }
   }
 
@@ -562,6 +583,7 @@ class HeatModelImpl final : public HeatModel {
   LaneRow simple_, ice_on_, sensor_on_;
   LaneRow sub_t0_, dt_sub_, fraction_, rate_;  // per thermal step, kept to avoid allocation
   std::vector<int> split_;
+  std::vector<double> simple_c_;  // c_p of the lanes derive_simple() updates, 0 elsewhere
   std::vector<char> collected_;
   std::vector<int> max_split_;
   double time_ = 0.0, next_probe_ = 0.0, drive_work_ = 0.0, torque_omega_work_ = 0.0;

@@ -106,14 +106,29 @@ class ContactConduction final : public HeatTerm {
       if (!(a > 0.0)) continue;
       const std::size_t i = std::size_t(pairs[q].i) * std::size_t(L),
                         j = std::size_t(pairs[q].j) * std::size_t(L);
-      for (int l = 0; l < L; ++l) {
-        double keff = k[l];
-        if constexpr (kVarying)
+      if constexpr (kVarying) {
+        for (int l = 0; l < L; ++l) {
+          double keff = k[l];
           if (var[l] > 0.0) keff = 2.0 * K[i + l] * K[j + l] / (K[i + l] + K[j + l]);
-        const double flow = (a * c[l]) * keff * (T[j + l] - T[i + l]);
-        dE[i + l] += flow;
-        dE[j + l] -= flow;
+          const double flow = (a * c[l]) * keff * (T[j + l] - T[i + l]);
+          dE[i + l] += flow;
+          dE[j + l] -= flow;
+        }
+      } else {
+        lanes_flux(L, a, c, k, T + i, T + j, dE + i, dE + j);
       }
+    }
+  }
+
+  // One contact, all lanes. i ≠ j, so the two particles' rows do not overlap (restrict lets
+  // the lane loop vectorise).
+  static void lanes_flux(int L, double a, const double* __restrict c, const double* __restrict k,
+                         const double* __restrict ti, const double* __restrict tj,
+                         double* __restrict di, double* __restrict dj) {
+    for (int l = 0; l < L; ++l) {
+      const double flow = (a * c[l]) * k[l] * (tj[l] - ti[l]);
+      di[l] += flow;
+      dj[l] -= flow;
     }
   }
 

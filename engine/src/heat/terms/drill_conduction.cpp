@@ -49,7 +49,9 @@ class DrillConduction final : public HeatTerm {
 
   void add_rate(const StepContext& ctx, LaneRow& rate) override {
     const auto& st = ctx.state;
-    sum_p_.assign(static_cast<std::size_t>(st.n), 0.0);
+    // Only the particles at the drill matter: sum_p_ is kept zero between steps and only
+    // their entries are touched (no pass over all particles for a few hundred contacts).
+    sum_p_.resize(static_cast<std::size_t>(st.n), 0.0);
     sum_d_.assign(static_cast<std::size_t>(st.elements), 0.0);
     for (const auto& c : ctx.in.drill) {
       const double a = c.radius_time / ctx.dt;
@@ -64,10 +66,11 @@ class DrillConduction final : public HeatTerm {
       kmax = (varying_ > 0.0).select(2.0 * kp.max(kd), k_);
     }
     LaneRow worst = LaneRow::Zero(st.lanes);
-    for (int i = 0; i < st.n; ++i) {
-      const double s = sum_p_[static_cast<std::size_t>(i)];
-      if (s > 0.0) worst = worst.max(s / st.capacity.row(i));
+    for (const auto& c : ctx.in.drill) {  // a particle listed twice gives the same maximum
+      const double s = sum_p_[static_cast<std::size_t>(c.particle)];
+      if (s > 0.0) worst = worst.max(s / st.capacity.row(c.particle));
     }
+    for (const auto& c : ctx.in.drill) sum_p_[static_cast<std::size_t>(c.particle)] = 0.0;
     for (int e = 0; e < st.elements; ++e) {
       const double s = sum_d_[static_cast<std::size_t>(e)];
       if (s > 0.0) worst = worst.max(s / st.drill_capacity.row(e));
