@@ -101,12 +101,12 @@ lig() {  # tag input extra-vars...: writes a/lig_<tag>_<rep>.{out,cpu}
 ice() {  # tag scenario: writes a/ice_<tag>_<rep>.json (from the work folder: the bed cache)
   "$ICEDRILL" simulate -s "$2" -o "a/ice_$1_$rep.h5" --threads 1 --json > "a/ice_$1_$rep.json"
 }
-for ((rep = 1; rep <= REPS; ++rep)); do
-  lig heat in.bed_heat -var kl "$KL" -var cp "$C" -var zsplit "$zsplit" -var tcold 100 -var thot 300
-  ice sub heat_sub.json
-  ice every heat_every.json
-  lig mech in.bed
-  ice mech case_bed.json
+runs=("lig heat in.bed_heat -var kl $KL -var cp $C -var zsplit $zsplit -var tcold 100 -var thot 300"
+      "ice sub heat_sub.json" "ice every heat_every.json" "lig mech in.bed" "ice mech case_bed.json")
+for ((rep = 1; rep <= REPS; ++rep)); do  # the order rotates between repetitions (load drifts)
+  for ((q = 0; q < ${#runs[@]}; ++q)); do
+    ${runs[(q + rep - 1) % ${#runs[@]}]}
+  done
 done
 
 python3 - "$steps" "$REPS" "$ncold" <<'PY'
@@ -150,12 +150,18 @@ print("checksums:", "all within 5%" if ok else "NOT all within 5%")
 med = statistics.median
 L = {t: med(lig(t, r)[0] for r in range(1, reps + 1)) for t in ("heat", "mech")}
 I = {t: med(ice(t, r)["loop_cpu_time_s"] for r in range(1, reps + 1)) for t in ("sub", "every", "mech")}
-print(f"case (a) {n} particles x {steps} steps; loop CPU s (median of {reps}): "
-      f"liggghts heat {L['heat']:.3f}, mechanics {L['mech']:.3f}; icedrill heat {I['sub']:.3f} "
-      f"(thermal update every step {I['every']:.3f}), mechanics {I['mech']:.3f}")
-print(f"conduction overhead on the mechanics-only loop: liggghts +{100 * (L['heat'] / L['mech'] - 1):.1f}%, "
-      f"icedrill +{100 * (I['sub'] / I['mech'] - 1):.1f}% "
-      f"(every step +{100 * (I['every'] / I['mech'] - 1):.1f}%)")
+def spread(xs):
+    return f"{med(xs):.3f}" if len(xs) == 1 else f"{med(xs):.3f} ({min(xs):.3f}-{max(xs):.3f})"
+print(f"case (a) {n} particles x {steps} steps; loop CPU s, median (range) of {reps}: "
+      f"liggghts heat {spread([lig('heat', r)[0] for r in range(1, reps + 1)])}, "
+      f"mechanics {spread([lig('mech', r)[0] for r in range(1, reps + 1)])}; icedrill heat "
+      f"{spread([ice('sub', r)['loop_cpu_time_s'] for r in range(1, reps + 1)])}, every step "
+      f"{spread([ice('every', r)['loop_cpu_time_s'] for r in range(1, reps + 1)])}, mechanics "
+      f"{spread([ice('mech', r)['loop_cpu_time_s'] for r in range(1, reps + 1)])}")
+print(f"conduction overhead on the mechanics-only loop: "
+      f"liggghts {100 * (L['heat'] / L['mech'] - 1):+.1f}%, "
+      f"icedrill {100 * (I['sub'] / I['mech'] - 1):+.1f}% "
+      f"(every step {100 * (I['every'] / I['mech'] - 1):+.1f}%)")
 ps = n * steps
 print(f"mechanics only: icedrill={ps / I['mech']:.4g} liggghts={ps / L['mech']:.4g} "
       f"ratio={L['mech'] / I['mech']:.3f}")
