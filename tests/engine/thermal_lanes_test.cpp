@@ -243,3 +243,43 @@ TEST(ThermalLanes, UnstableStepIsSubCycled) {
     EXPECT_NEAR(t, small->particle_temperatures()(i, 0), 1.8);
   }
 }
+
+// Lanes with constant properties take the heat model's fast paths (one pass over all lanes of
+// a contact, one pass over the particles for T); a lane that needs more stable sub-steps than
+// the others leaves them idle in the extra ones. Each lane must still do exactly the
+// operations of its own one-lane run: equal to the bit, not just to round-off.
+TEST(ThermalLanes, ConstantPropertyLanesMatchSeparateRunsBitForBit) {
+  const Bed bed = lattice_bed();
+  Json base = base_scenario();
+  base["materials"]["soil"]["moisture_content"] = 0.0;
+  base["heat"]["terms"] = {"contact_conduction", "drill_conduction", "friction", "drill_axial"};
+  const Json lane_list = Json::array({
+      {{"name", "centre"}, {"set", Json::object()}},
+      {{"name", "k_high"}, {"set", {{"materials.soil.thermal_conductivity", 20000.0}}}},
+      {{"name", "cp_low"}, {"set", {{"materials.soil.specific_heat", 200.0}}}},
+  });
+  Json multi = base;
+  multi["heat"]["lanes"] = lane_list;
+  const int steps = 200;
+  const double dt = 2e-3;
+  auto all = run(multi, bed, steps, dt);
+  const auto results = all->results();
+  // The high-conductivity lane is sub-cycled, the others are not (the idle-lane path runs).
+  ASSERT_GE(results[1].max_split, 2);
+  ASSERT_EQ(results[0].max_split, 1);
+  for (int l = 0; l < 3; ++l) {
+    Json single = base;
+    single["heat"]["lanes"] = Json::array({lane_list[std::size_t(l)]});
+    auto one = run(single, bed, steps, dt);
+    for (int i = 0; i < all->particle_temperatures().rows(); ++i)
+      ASSERT_EQ(all->particle_temperatures()(i, l), one->particle_temperatures()(i, 0))
+          << l << " " << i;
+    for (int e = 0; e < 30; ++e)
+      ASSERT_EQ(all->drill_temperatures()(e, l), one->drill_temperatures()(e, 0)) << l << " " << e;
+    EXPECT_EQ(results[std::size_t(l)].frictional_heat_j, one->results()[0].frictional_heat_j);
+  }
+  EXPECT_GT(std::abs(all->particle_temperatures()(62, 0) - all->particle_temperatures()(62, 1)),
+            1e-4);
+  EXPECT_GT(std::abs(all->particle_temperatures()(62, 0) - all->particle_temperatures()(62, 2)),
+            1e-4);
+}
