@@ -177,22 +177,17 @@ class HeatModelImpl final : public HeatModel {
     check_input(in, particles);
     const int L = st_.lanes;
     if (exposure_) compute_exposure(particles, drill);
-    StepContext ctx{in,
-                    particles,
-                    drill,
-                    st_,
-                    d_energy_,
-                    d_drill_energy_,
-                    d_ice_,
-                    in.t0,
-                    in.dt,
-                    LaneRow::Zero(L),
-                    LaneRow::Zero(L),
-                    LaneRow::Zero(L),
-                    ledger_};
-    LaneRow rate = LaneRow::Zero(L);
+    // The per-lane rows live in the model (no allocation per thermal step).
+    sub_t0_.setZero(L);
+    dt_sub_.setZero(L);
+    fraction_.setZero(L);
+    StepContext ctx{in,    particles, drill,   st_,     d_energy_, d_drill_energy_, d_ice_,
+                    in.t0, in.dt,     sub_t0_, dt_sub_, fraction_, ledger_};
+    LaneRow& rate = rate_;
+    rate.setZero(L);
     for (auto& t : terms_) t->add_rate(ctx, rate);
-    std::vector<int> split(std::size_t(L), 1);
+    std::vector<int>& split = split_;
+    split.assign(std::size_t(L), 1);
     int most = 1;
     for (int l = 0; l < L; ++l) {
       const double want = in.dt * rate(l) / cfg_.common.safety;
@@ -222,7 +217,7 @@ class HeatModelImpl final : public HeatModel {
         st_.ice += d_ice_;
         st_.ice_lost -= d_ice_.colwise().sum();
       }
-      derive(ctx.dt_sub > 0.0);
+      derive(ctx.dt_sub > 0.0, false);
     }
     for (auto& t : terms_) t->end_step(ctx, st_);
     for (int l = 0; l < L; ++l)
@@ -244,11 +239,18 @@ class HeatModelImpl final : public HeatModel {
   void permute(std::span<const std::int32_t> new_to_old) override {
     if (static_cast<int>(new_to_old.size()) != st_.n)
       throw core::InternalError("heat: permutation of the wrong length");
+    // One scratch field for all (a re-ordering every few list rebuilds should not allocate).
     auto perm = [&](LaneField& f) {
       if (f.rows() != st_.n) return;
-      LaneField g(f.rows(), f.cols());
-      for (int k = 0; k < st_.n; ++k) g.row(k) = f.row(new_to_old[std::size_t(k)]);
-      f.swap(g);
+      const std::size_t L = std::size_t(f.cols());
+      perm_scratch_.resize(f.rows(), f.cols());
+      const double* __restrict src = f.data();
+      double* __restrict dst = perm_scratch_.data();
+      for (int k = 0; k < st_.n; ++k) {
+        const double* from = src + std::size_t(new_to_old[std::size_t(k)]) * L;
+        std::copy(from, from + L, dst + std::size_t(k) * L);
+      }
+      f.swap(perm_scratch_);
     };
     for (LaneField* f : {&st_.energy, &st_.temperature, &st_.capacity, &st_.conductivity,
                          &st_.specific_heat, &st_.ice, &energy0_, &ice0_, &peak_, &t_init_})
@@ -278,6 +280,9 @@ class HeatModelImpl final : public HeatModel {
     std::vector<LaneResult> out;
     const LaneRow stored_p = st_.energy.colwise().sum();
     const LaneRow stored_d = st_.drill_energy.colwise().sum();
+    // The heat moved between bodies (Σ |ΔE| over particles and elements): without sources
+    // and sinks (conduction alone) it is the scale of the balance's round-off.
+    const LaneRow moved = st_.energy.abs().colwise().sum() + st_.drill_energy.abs().colwise().sum();
     const LaneRow gen = ledger_.total(Ledger::Kind::kSource);
     const LaneRow lost = ledger_.total(Ledger::Kind::kSink);
     for (int l = 0; l < st_.lanes; ++l) {
@@ -311,7 +316,8 @@ class HeatModelImpl final : public HeatModel {
       r.generated_j = gen(l);
       r.lost_j = lost(l);
       const double stored = stored_p(l) + stored_d(l);
-      const double scale = std::max({std::abs(gen(l)), std::abs(stored), std::abs(lost(l))});
+      const double scale =
+          std::max({std::abs(gen(l)), std::abs(stored), std::abs(lost(l)), moved(l)});
       r.energy_balance_relative_error =
           scale > 0.0 ? std::abs(gen(l) - stored - lost(l)) / scale : 0.0;
       r.max_split = max_split_.empty() ? 1 : max_split_[std::size_t(l)];
@@ -350,25 +356,27 @@ class HeatModelImpl final : public HeatModel {
       if (bad(w.particle)) throw core::InternalError("heat: wall exchange with an invalid index");
   }
 
-  void derive_all() { derive(LaneRow::Ones(st_.lanes) > 0.0); }
+  void derive_all() { derive(LaneRow::Ones(st_.lanes) > 0.0, true); }
 
   // Temperatures, capacities and conductivities from the stored enthalpy, lanes in `active`.
+  // In lanes with constant properties only the temperature changes after the first call
+  // (`all`: also write their constant capacity, conductivity and specific heat).
   template <typename Mask>
-  void derive(const Mask& active) {
+  void derive(const Mask& active, bool all) {
     const int n = st_.n;
+    derive_simple(active);
     for (int l = 0; l < st_.lanes; ++l) {
       if (!active(l)) continue;
       const auto& lane = cfg_.lanes[std::size_t(l)];
       const auto& soil = lane.soil;
       if (simple_(l) > 0.0) {
         const double c = soil.specific_heat;
-        for (int i = 0; i < n; ++i) {
-          const double mc = st_.mass[std::size_t(i)] * c;
-          st_.temperature(i, l) = t_init_(i, l) + st_.energy(i, l) / mc;
-          st_.capacity(i, l) = mc;
-          st_.conductivity(i, l) = soil.conductivity;
-          st_.specific_heat(i, l) = c;
-        }
+        if (all)
+          for (int i = 0; i < n; ++i) {
+            st_.capacity(i, l) = st_.mass[std::size_t(i)] * c;
+            st_.conductivity(i, l) = soil.conductivity;
+            st_.specific_heat(i, l) = c;
+          }
       } else {
         const double dry = st_.dry_fraction(l);
         for (int i = 0; i < n; ++i) {
@@ -403,6 +411,35 @@ class HeatModelImpl final : public HeatModel {
         st_.drill_conductivity(e, l) = dr.k.k(t);
         st_.drill_specific_heat(e, l) = dr.cp.c(t);
       }
+    }
+  }
+
+  // T = T0 + ΔE / (m c) in the active lanes with constant properties, in one pass over the
+  // particles (each particle's lanes are contiguous).
+  template <typename Mask>
+  void derive_simple(const Mask& active) {
+    const std::size_t L = std::size_t(st_.lanes);
+    simple_c_.assign(L, 0.0);
+    std::size_t on = 0;
+    for (std::size_t l = 0; l < L; ++l)
+      if (active(int(l)) && simple_(int(l)) > 0.0) {
+        simple_c_[l] = cfg_.lanes[l].soil.specific_heat;
+        ++on;
+      }
+    if (on == 0) return;
+    const double* __restrict mass = st_.mass.data();
+    const double* __restrict c = simple_c_.data();
+    const double* __restrict t0 = t_init_.data();
+    const double* __restrict e = st_.energy.data();
+    double* __restrict t = st_.temperature.data();
+    const std::size_t n = std::size_t(st_.n);
+    if (on == L) {
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t l = 0, k = i * L; l < L; ++l, ++k) t[k] = t0[k] + e[k] / (mass[i] * c[l]);
+    } else {
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t l = 0, k = i * L; l < L; ++l, ++k)
+          if (c[l] > 0.0) t[k] = t0[k] + e[k] / (mass[i] * c[l]);
     }
   }
 
@@ -542,7 +579,11 @@ class HeatModelImpl final : public HeatModel {
   int substeps_ = 1;
   ThermalState st_;
   LaneField energy0_, drill_energy0_, ice0_, peak_, d_energy_, d_drill_energy_, d_ice_, t_init_;
+  LaneField perm_scratch_;
   LaneRow simple_, ice_on_, sensor_on_;
+  LaneRow sub_t0_, dt_sub_, fraction_, rate_;  // per thermal step, kept to avoid allocation
+  std::vector<int> split_;
+  std::vector<double> simple_c_;  // c_p of the lanes derive_simple() updates, 0 elsewhere
   std::vector<char> collected_;
   std::vector<int> max_split_;
   double time_ = 0.0, next_probe_ = 0.0, drive_work_ = 0.0, torque_omega_work_ = 0.0;
