@@ -1,16 +1,21 @@
 // `icedrill diagnose`: compare a rig recording with the simulation of its scenario, locate the
-// mismatch, and (once the engine's simulator adapter is wired) name and refit the missing
-// physics. Thin: parse, call icedrill_diagnose, print.
+// mismatch, name the missing physics and refit it by re-simulating through the engine (thermal
+// replay of one mechanical run, docs/diagnose.md). Thin: parse, call icedrill_diagnose, print.
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "cli_util.h"
 #include "command_registry.h"
 #include "icedrill/core/error.h"
+#include "icedrill/core/json_io.h"
+#include "icedrill/diagnose/attribution.h"
 #include "icedrill/diagnose/candidate.h"
+#include "icedrill/diagnose/engine_simulator.h"
 #include "icedrill/diagnose/locate.h"
 #include "icedrill/diagnose/recording.h"
 #include "icedrill/diagnose/report.h"
+#include "icedrill/diagnose/run_file_series.h"
 #include "icedrill/diagnose/scenario_view.h"
 #include "icedrill/diagnose/series.h"
 
@@ -18,39 +23,102 @@ namespace icedrill::apps {
 namespace {
 
 struct DiagnoseArgs {
-  std::string recording, scenario, out, run, baseline, candidates;
+  std::string recording, scenario, out, run, baseline, candidates, export_lanes;
+  int threads = 1;
+  int window = 10;
   bool json = false;
 };
 
+void export_lanes(const DiagnoseArgs& a) {
+  if (a.out.empty())
+    throw core::InputError("--export-lanes needs -o DIR", "icedrill diagnose",
+                           "give the folder for the lanes' CSV files");
+  const auto lanes = diagnose::read_run_heat_series(a.export_lanes);
+  std::filesystem::create_directories(a.out);
+  core::Json written = core::Json::array();
+  for (const auto& [name, series] : lanes) {
+    const std::string path = (std::filesystem::path(a.out) / (name + ".csv")).string();
+    write_output(path, diagnose::series_to_csv(series));
+    written.push_back(path);
+  }
+  if (a.json) {
+    print_json(core::Json{{"lanes", written}});
+  } else {
+    for (const auto& p : written) std::cout << p.get<std::string>() << "\n";
+  }
+}
+
 void run_diagnose(const DiagnoseArgs& a) {
   using namespace diagnose;
+  if (!a.export_lanes.empty()) {
+    export_lanes(a);
+    return;
+  }
+  if (a.recording.empty() || a.scenario.empty() || a.out.empty())
+    throw core::InputError("--recording, --scenario and -o are required", "icedrill diagnose",
+                           "see icedrill diagnose --help");
+  if (a.threads < 1 || a.window < 1)
+    throw core::InputError("--threads and --window must be at least 1", "icedrill diagnose",
+                           "give positive counts");
+  // Everything that can be wrong with the inputs is checked before any simulation.
   const Recording rec = read_recording(a.recording);
-  const ScenarioSensors scen = read_scenario_sensors(a.scenario);
+  const core::Json scenario = core::read_json_file(a.scenario);
+  const ScenarioSensors scen = scenario_sensors(scenario, a.scenario);
   check_against_scenario(rec, scen);
-  // Validate the candidate list now, so that a typo fails before any simulation.
   const std::vector<Candidate> candidates =
       select_candidates(default_candidate_library(), a.candidates);
-  if (!a.run.empty() && a.baseline.empty()) {
-    throw core::InputError("reading --run " + a.run + " needs the engine's run-file reader",
-                           "this build of icedrill diagnose",
-                           "export the baseline series to CSV (docs/recording.md) and pass it "
-                           "with --baseline");
+
+  if (!a.baseline.empty()) {
+    // Locate only, against a baseline series given as CSV.
+    const Recording base_rec = read_recording(a.baseline);
+    const Series base = series_from_recording(base_rec);
+    const auto predicted = on_recording_times(base, rec, a.baseline);
+    const LocateResult located = locate(rec, predicted);
+    const std::string note =
+        "locate only: the baseline was given as a CSV series, so no candidate was re-simulated "
+        "(omit --baseline to diagnose through the engine)";
+    const DiagnosisReport report = make_report(rec, predicted, located, note);
+    const std::string figure_note = write_report(a.out, report);
+    if (!figure_note.empty()) std::cerr << "icedrill: warning: " << figure_note << "\n";
+    if (a.json) {
+      print_json(report.json);
+    } else {
+      std::cout << report.markdown;
+    }
+    return;
   }
-  if (a.baseline.empty()) {
-    throw core::InputError("no baseline simulation", "icedrill diagnose",
-                           "give --baseline base.csv (the simulated series in the recording "
-                           "format); re-simulating the scenario needs the engine adapter, not "
-                           "in this build");
+
+  // The mechanical run: stored (--run, reused when it exists) or made now.
+  const std::string key = mechanics_key(scenario);
+  std::shared_ptr<MechanicalTrace> trace;
+  bool reused = false;
+  if (!a.run.empty() && std::filesystem::exists(a.run)) {
+    trace = std::make_shared<MechanicalTrace>(load_trace(a.run, key));
+    reused = true;
+  } else {
+    TraceOptions topt;
+    topt.threads = a.threads;
+    topt.window = a.window;
+    trace = std::make_shared<MechanicalTrace>(record_trace(scenario, a.scenario, topt));
+    if (!a.run.empty()) save_trace(*trace, a.run);
   }
-  const Recording base_rec = read_recording(a.baseline);
-  const Series base = series_from_recording(base_rec);
-  const auto predicted = on_recording_times(base, rec, a.baseline);
-  const LocateResult located = locate(rec, predicted);
-  const std::string note =
-      "attribution of " + std::to_string(candidates.size()) +
-      " candidates needs re-simulation through the engine (thermal lanes or replay), which this "
-      "build does not have; the windows below are against the given baseline";
-  const DiagnosisReport report = make_report(rec, predicted, located, note);
+  if (trace->end_time + 0.5 * rec.median_step() < rec.end())
+    throw core::InputError("the recording runs to " + std::to_string(rec.end()) +
+                               " s but the stored run ends at " + std::to_string(trace->end_time) +
+                               " s",
+                           a.run.empty() ? a.scenario : a.run, "give the run of this scenario");
+  EngineSimulator sim(scenario, a.scenario, trace);
+  const Attribution att = attribute(rec, sim, candidates);
+  DiagnosisReport report = make_report(rec, att);
+  report.json["engine"] = {{"particles", trace->context.radius.size()},
+                           {"replay_steps", trace->steps.size()},
+                           {"window_thermal_steps", trace->window},
+                           {"trace_bytes", trace->bytes()},
+                           {"trace_reused", reused},
+                           {"mechanical_cpu_s", reused ? 0.0 : trace->mechanical_cpu_s},
+                           {"replays", sim.replays()},
+                           {"lanes_replayed", sim.lanes_replayed()},
+                           {"replay_cpu_s", sim.replay_cpu_s()}};
   const std::string figure_note = write_report(a.out, report);
   if (!figure_note.empty()) std::cerr << "icedrill: warning: " << figure_note << "\n";
   if (a.json) {
@@ -65,23 +133,34 @@ void setup_diagnose_command(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "diagnose",
       "compare a simulation with a rig recording, locate the mismatch, name the "
-      "missing physics");
-  cmd->add_option("--recording", args->recording, "recording CSV (docs/recording.md)")->required();
-  cmd->add_option("--scenario", args->scenario, "the scenario the recording is compared with")
-      ->required();
-  cmd->add_option("-o,--output", args->out, "output folder (diagnosis.json, report.md, figure.csv)")
-      ->required();
-  cmd->add_option("--run", args->run, "baseline run.h5 of the scenario (engine output)");
+      "missing physics and refit it");
+  cmd->add_option("--recording", args->recording, "recording CSV (docs/recording.md)");
+  cmd->add_option("--scenario", args->scenario, "the scenario the recording is compared with");
+  cmd->add_option("-o,--output", args->out,
+                  "output folder (diagnosis.json, report.md, figure.png, figure.csv)");
+  cmd->add_option("--run", args->run,
+                  "stored mechanical run of the scenario (diagnose trace file): reused when it "
+                  "exists, written there when it does not");
   cmd->add_option("--baseline", args->baseline,
-                  "baseline series as CSV in the recording format (instead of --run)");
+                  "locate only, against a baseline series given as CSV in the recording format");
   cmd->add_option("--candidates", args->candidates,
                   "comma-separated candidate names, or 'all' (default; docs/diagnose.md)");
+  cmd->add_option("-t,--threads", args->threads, "threads for the mechanical run")
+      ->capture_default_str();
+  cmd->add_option("--window", args->window,
+                  "thermal steps merged per replay step of the stored run")
+      ->capture_default_str();
+  cmd->add_option("--export-lanes", args->export_lanes,
+                  "write every heat lane of an icedrill simulate run.h5 as a recording-format "
+                  "CSV into -o DIR and stop");
   cmd->add_flag("--json", args->json, "print diagnosis.json on stdout");
   set_examples(*cmd,
+               "  icedrill diagnose --recording rig.csv --scenario small.json -o diag --threads 2\n"
+               "  icedrill diagnose --recording rig.csv --scenario small.json --run small.trace "
+               "-o diag --candidates convection,sensor_lag --json\n"
                "  icedrill diagnose --recording rig.csv --scenario small.json --baseline base.csv "
                "-o diag\n"
-               "  icedrill diagnose --recording rig.csv --scenario small.json --baseline base.csv "
-               "-o diag --candidates convection,sensor_lag --json\n");
+               "  icedrill diagnose --export-lanes run.h5 -o lanes\n");
   cmd->callback([args] { run_diagnose(*args); });
 }
 
