@@ -384,6 +384,65 @@ MechanicalTrace record_trace(const core::Json& scenario, const std::string& sour
   return trace;
 }
 
+MechanicalTrace coarsen_trace(const MechanicalTrace& trace, int factor) {
+  if (factor < 1) throw core::InternalError("coarsen_trace: factor < 1");
+  MechanicalTrace out = trace;
+  out.steps.clear();
+  out.window = trace.window * factor;
+  auto key = [](std::int32_t a, std::int32_t b) {
+    return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+  };
+  for (std::size_t k0 = 0; k0 < trace.steps.size(); k0 += std::size_t(factor)) {
+    const std::size_t k1 = std::min(trace.steps.size(), k0 + std::size_t(factor));
+    TraceStep m;
+    m.t0 = trace.steps[k0].t0;
+    std::map<std::uint64_t, TraceStep::Pair> pairs;
+    std::map<std::uint64_t, TraceStep::Drill> drill;
+    std::map<std::uint64_t, TraceStep::Wall> walls;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const TraceStep& s = trace.steps[k];
+      m.dt += s.dt;
+      m.drive_work += s.drive_work;
+      m.torque_omega_mean += s.torque_omega_mean * s.dt;
+      m.mean_omega += s.mean_omega * s.dt;
+      for (const auto& p : s.pairs) {
+        auto& q = pairs[key(p.i, p.j)];
+        q.i = p.i;
+        q.j = p.j;
+        q.radius_time += p.radius_time;
+        q.energy += p.energy;
+      }
+      for (const auto& c : s.drill) {
+        auto& q = drill[key(c.particle, c.element)];
+        q.particle = c.particle;
+        q.element = c.element;
+        q.radius_time += c.radius_time;
+        q.energy += c.energy;
+      }
+      for (const auto& w : s.walls) {
+        auto& q = walls[key(w.particle, w.wall)];
+        q.particle = w.particle;
+        q.wall = w.wall;
+        q.radius_time += w.radius_time;
+      }
+    }
+    if (m.dt > 0.0) {
+      m.torque_omega_mean /= m.dt;
+      m.mean_omega /= m.dt;
+    }
+    for (const auto& [k, v] : pairs) m.pairs.push_back(v);
+    for (const auto& [k, v] : drill) m.drill.push_back(v);
+    for (const auto& [k, v] : walls) m.walls.push_back(v);
+    const TraceStep& last = trace.steps[k1 - 1];
+    m.drill_view = last.drill_view;
+    m.x = last.x;
+    m.y = last.y;
+    m.z = last.z;
+    out.steps.push_back(std::move(m));
+  }
+  return out;
+}
+
 void sample_heat_model(const engine::HeatModel& model, double time_s, std::vector<Series>& out) {
   const auto results = model.results();
   if (out.size() != results.size()) out.resize(results.size());
@@ -475,7 +534,8 @@ MechanicalTrace load_trace(const std::string& path, const std::string& expected_
   if (data.size() < sizeof(kMagic) || std::memcmp(data.data(), kMagic, sizeof(kMagic)) != 0)
     throw core::InputError("not a diagnose trace file", path,
                            "give a file written by icedrill diagnose --run, or a new path");
-  Reader r(data.substr(sizeof(kMagic)), path);
+  const std::string body = data.substr(sizeof(kMagic));
+  Reader r(body, path);
   if (r.get<std::uint32_t>() != kTraceVersion ||
       r.get<std::uint32_t>() != sizeof(TraceStep::Pair) ||
       r.get<std::uint32_t>() != sizeof(engine::DrillView))

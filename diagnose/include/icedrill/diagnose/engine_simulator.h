@@ -82,6 +82,11 @@ MechanicalTrace record_trace(const core::Json& scenario, const std::string& sour
                              const TraceOptions& options,
                              std::vector<Series>* inline_lanes = nullptr);
 
+// The trace with every `factor` consecutive replay steps merged into one (as a recording with
+// window × factor would have been made): for measuring the replay error against window size
+// from one mechanical run.
+MechanicalTrace coarsen_trace(const MechanicalTrace& trace, int factor);
+
 // Thermal replay: a heat model built from `scenario` (its lanes) driven by the trace.
 // Returns one series per lane.
 std::vector<Series> replay_trace(const MechanicalTrace& trace, const core::Json& scenario,
