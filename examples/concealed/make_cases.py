@@ -221,8 +221,9 @@ def stage_recordings():
             seeds = NULL_SEEDS[run] if lane["effect"] == "none" else NOISE_SEEDS[run]
             if lane["effect"] == "out_of_library":
                 seeds = seeds[:1] if run == "a" else []
-            peak = max(abs(x - y) for s in SENSORS
-                       for x, y in zip(lanes[lane["name"]][s], lanes["null"][s]))
+            peaks = {s: max(abs(x - y) for x, y in zip(lanes[lane["name"]][s], lanes["null"][s]))
+                     for s in SENSORS}
+            peak = max(peaks.values())
             for seed in seeds:
                 count += 1
                 case = "case%02d" % count  # the name tells the diagnosis nothing
@@ -236,7 +237,9 @@ def stage_recordings():
                         f.write("%.3f,%s,drill\n" % (t, ",".join("%.5f" % cols[s][k] for s in SENSORS)))
                 entry = {"case": case, "run": run, "lane": lane["name"], "effect": lane["effect"],
                          "noise_seed": seed, "offsets_c": offsets,
-                         "effect_peak_c": peak, "effect_peak_over_noise_sd": peak / noise_sd}
+                         "effect_peak_c": peak, "effect_peak_over_noise_sd": peak / noise_sd,
+                         "effect_peak_by_sensor_c": peaks,
+                         "effect_sensor": max(peaks, key=peaks.get) if peak > 0 else None}
                 for key in ("path", "value", "description"):
                     if key in lane:
                         entry[key] = lane[key]

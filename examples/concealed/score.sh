@@ -7,7 +7,7 @@
 # recording and the baseline scenario. The mechanical run of the baseline is made once and
 # stored (--run $OUT/baseline.trace), so the cases share it. Only the scoring step at the end
 # reads truth/cases.json. Environment: ICEDRILL (binary), OUT (work folder), THREADS (for the
-# one mechanical run), CASES (a subset, e.g. "case01 case07").
+# one mechanical run), CASES (a subset, e.g. "case01 case07"), SCORE_ONLY=1.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -17,7 +17,9 @@ threads="${THREADS:-1}"
 mkdir -p "$out"
 
 cases="${CASES:-$(cd "$here/cases" && ls *.csv | sed 's/\.csv$//')}"
+# SCORE_ONLY=1: score the diagnoses already in $OUT without running them again.
 for c in $cases; do
+  [ "${SCORE_ONLY:-0}" = 1 ] && continue
   start=$(date +%s%N)
   if ! "$icedrill" diagnose --recording "$here/cases/$c.csv" --scenario "$here/baseline.json" \
       --run "$out/baseline.trace" --threads "$threads" -o "$out/$c" --json \
@@ -56,8 +58,9 @@ for c in cases:
     if d and d.get("candidates"):
         best = d["candidates"][0]
         base = d["baseline"]["rmse_c"]
-        # The sensor where the mismatch is: the largest baseline RMSE.
-        s = max(base, key=base.get)
+        # RMSE on the sensor where the hidden effect is largest (known to the scoring only);
+        # for nulls the sensor with the largest baseline RMSE.
+        s = c.get("effect_sensor") or max(base, key=base.get)
         rmse_b = base[s]
         if best.get("supported") and "fit" in best:
             rmse_a = best["fit"]["rmse_c"][s]
