@@ -1,6 +1,7 @@
 // `icedrill diagnose`: compare a rig recording with the simulation of its scenario, locate the
 // mismatch, name the missing physics and refit it by re-simulating through the engine (thermal
 // replay of one mechanical run, docs/diagnose.md). Thin: parse, call icedrill_diagnose, print.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -108,6 +109,21 @@ void run_diagnose(const DiagnoseArgs& a) {
                                " s",
                            a.run.empty() ? a.scenario : a.run, "give the run of this scenario");
   EngineSimulator sim(scenario, a.scenario, trace);
+  {
+    // A recorded sensor must have a simulated value over the whole recording (the sample
+    // region is empty until the bit is deep enough).
+    const auto base = on_recording_times(sim.run({}), rec, a.scenario);
+    for (const auto& [sensor, values] : base) {
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        if (!std::isfinite(values[i]))
+          throw core::InputError("the simulation has no value for sensor '" + sensor +
+                                     "' at t = " + std::to_string(rec.time_s[i]) + " s",
+                                 a.recording,
+                                 "record sensors the scenario simulates throughout (the sample "
+                                 "region is empty before the bit reaches it)");
+      }
+    }
+  }
   const Attribution att = attribute(rec, sim, candidates);
   DiagnosisReport report = make_report(rec, att);
   report.json["engine"] = {{"particles", trace->context.radius.size()},

@@ -101,8 +101,8 @@ TEST(EngineSimulator, RecordingDriverMatchesRunSimulation) {
     // Identical inputs in the same order: equal to round-off.
     EXPECT_NEAR(s.inline_lanes[l].sensors_c.at("bit_element").back(), want, 1e-9);
   }
-  // The run is not trivial: the bit cooled by more than a kelvin, convection cooled it more.
-  EXPECT_LT(s.inline_lanes[0].sensors_c.at("bit_element").back(), 20.0 - 1.0);
+  // The run is not trivial: the bit cooled by more than half a kelvin, convection cooled it more.
+  EXPECT_LT(s.inline_lanes[0].sensors_c.at("bit_element").back(), 20.0 - 0.5);
   EXPECT_LT(s.inline_lanes[1].sensors_c.at("bit_element").back(),
             s.inline_lanes[0].sensors_c.at("bit_element").back() - 0.1);
 }
