@@ -26,24 +26,35 @@ core::Figure figure(const Recording& rec, const std::map<std::string, std::vecto
   core::Figure f;
   f.title = "diagnosis of " + rec.source;
   f.xlabel = "time (s)";
-  f.ylabel = "temperature (degC); residual (K)";
+  // Curves are drawn as changes from the baseline's first value (K), so that a mismatch of
+  // millikelvin is visible beside temperatures of -115 C; the CSV also has the absolute values.
+  f.ylabel = "change from the baseline at the start (K); residual (K)";
   f.columns.push_back("time_s");
+  const std::size_t per = refit != nullptr ? 5 : 4;
   for (const auto& s : rec.sensors) {
-    const std::size_t c0 = f.columns.size();
     f.columns.push_back(s.name + "_recording_c");
     f.columns.push_back(s.name + "_baseline_c");
     if (refit != nullptr) f.columns.push_back(s.name + "_refit_c");
     f.columns.push_back(s.name + "_residual_c");
     f.columns.push_back(s.name + "_window");
+  }
+  for (std::size_t k = 0; k < rec.sensors.size(); ++k) {
+    const auto& s = rec.sensors[k];
+    const std::size_t c0 = f.columns.size();
+    f.columns.push_back(s.name + "_recording_change_k");
+    f.columns.push_back(s.name + "_baseline_change_k");
+    if (refit != nullptr) f.columns.push_back(s.name + "_refit_change_k");
     f.series.push_back({s.name + " recording", 0, c0, "points"});
     f.series.push_back({s.name + " baseline", 0, c0 + 1, "dashed"});
     if (refit != nullptr) f.series.push_back({s.name + " refit", 0, c0 + 2, "lines"});
-    f.series.push_back({s.name + " residual", 0, c0 + (refit != nullptr ? 3 : 2), "lines"});
+    f.series.push_back(
+        {s.name + " residual", 0, 1 + k * per + (refit != nullptr ? 3 : 2), "lines"});
   }
   for (std::size_t i = 0; i < rec.size(); ++i) {
     std::vector<double> row{rec.time_s[i]};
+    std::vector<double> change;
     for (const auto& s : rec.sensors) {
-      const double b = base.at(s.name)[i];
+      const double b = base.at(s.name)[i], b0 = base.at(s.name).front();
       row.push_back(s.values_c[i]);
       row.push_back(b);
       if (refit != nullptr) row.push_back(refit->at(s.name)[i]);
@@ -54,7 +65,11 @@ core::Figure figure(const Recording& rec, const std::map<std::string, std::vecto
         for (const auto& w : sl.windows) in |= (i >= w.first && i <= w.last);
       }
       row.push_back(in);
+      change.push_back(s.values_c[i] - b0);
+      change.push_back(b - b0);
+      if (refit != nullptr) change.push_back(refit->at(s.name)[i] - b0);
     }
+    row.insert(row.end(), change.begin(), change.end());
     f.rows.push_back(std::move(row));
   }
   return f;
