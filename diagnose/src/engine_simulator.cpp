@@ -325,9 +325,10 @@ MechanicalTrace record_trace(const core::Json& scenario, const std::string& sour
   trace.thermal_dt = substeps * dt;
   Dem dem = make_dem(sc, bed.state, options.threads, drill_settings(sc, bed_top), true);
   if (sc.bed.start_at_rest) dem.reset_at_rest();
-  if (sc.bed.freeze) dem.set_frozen(far_field_mask(sc, dem.particles(), bed_top));
   HeatModel* hc = inline_lanes ? heat.get() : nullptr;
+  // Attached before freezing: set_frozen re-orders the particles (frozen ones last).
   if (hc) dem.set_permute_listener([hc](std::span<const std::int32_t> m) { hc->permute(m); });
+  if (sc.bed.freeze) dem.set_frozen(far_field_mask(sc, dem.particles(), bed_top));
   auto view_of = [](const Dem& d) {
     const Particles& p = d.particles();
     return ParticleView{p.x, p.y, p.z, p.radius, p.mass, p.material};
