@@ -15,6 +15,7 @@
 #include "icedrill/diagnose/attribution.h"
 #include "icedrill/diagnose/candidate.h"
 #include "icedrill/diagnose/engine_simulator.h"
+#include "icedrill/diagnose/run_file_series.h"
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
 #include "support/cli.h"
@@ -93,9 +94,25 @@ double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) 
 // ends where run_simulation's does (same bed, same steps, same inputs to the heat side).
 TEST(EngineSimulator, RecordingDriverMatchesRunSimulation) {
   Shared& s = shared();
+  engine::RunOptions opt;
+  opt.output = (s.dir / "run.h5").string();
   const engine::RunSummary sum =
-      engine::run_simulation(engine::parse_scenario(s.doc, "tiny.json"), engine::RunOptions{});
+      engine::run_simulation(engine::parse_scenario(s.doc, "tiny.json"), opt);
   ASSERT_TRUE(sum.heat);
+  // The run file's /heat series, read back as diagnose Series (what --export-lanes writes).
+  const auto lanes = read_run_heat_series(opt.output);
+  ASSERT_EQ(lanes.size(), 2u);
+  EXPECT_EQ(lanes[1].first, "convective");
+  for (std::size_t l = 0; l < 2; ++l) {
+    const auto& series = lanes[l].second;
+    ASSERT_GT(series.time_s.size(), 10u);
+    EXPECT_NEAR(series.sensors_c.at("bit_element").back(),
+                sum.heat_summary.at(l)["bit_element_c"].get<double>(), 1e-9);
+    EXPECT_NEAR(series.sensors_c.at("element_3").back(),
+                sum.heat_summary.at(l)["drill_elements_c"][3].get<double>(), 1e-9);
+  }
+  const std::string csv = series_to_csv(lanes[0].second);
+  EXPECT_EQ(csv.rfind("time_s,bit_c,bit_element_c,", 0), 0u) << csv.substr(0, 80);
   for (std::size_t l = 0; l < 2; ++l) {
     const double want = sum.heat_summary.at(l)["bit_element_c"].get<double>();
     // Identical inputs in the same order: equal to round-off.
