@@ -242,8 +242,25 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+// DrillView field by field (the struct has padding, whose bytes are undefined).
+void put_view(Writer& w, const engine::DrillView& v) {
+  for (double x : {v.axis_x, v.axis_y, v.tip_z, v.angle, v.omega, v.feed_speed, v.element_length,
+                   v.outer_radius, v.shaft_radius})
+    w.put(x);
+  w.put<std::int32_t>(v.elements);
+}
+
+engine::DrillView get_view(Reader& r) {
+  engine::DrillView v;
+  for (double* x : {&v.axis_x, &v.axis_y, &v.tip_z, &v.angle, &v.omega, &v.feed_speed,
+                    &v.element_length, &v.outer_radius, &v.shaft_radius})
+    *x = r.get<double>();
+  v.elements = r.get<std::int32_t>();
+  return v;
+}
+
 constexpr char kMagic[] = "ICEDRILL-DIAGNOSE-TRACE";
-constexpr std::uint32_t kTraceVersion = 1;
+constexpr std::uint32_t kTraceVersion = 2;
 
 }  // namespace
 
@@ -479,7 +496,6 @@ void save_trace(const MechanicalTrace& t, const std::string& path) {
   w.str().append(kMagic, sizeof(kMagic));
   w.put(kTraceVersion);
   w.put<std::uint32_t>(sizeof(TraceStep::Pair));
-  w.put<std::uint32_t>(sizeof(engine::DrillView));
   w.put_str(t.mechanics_key);
   w.put(t.window);
   w.put(t.thermal_dt);
@@ -491,7 +507,7 @@ void save_trace(const MechanicalTrace& t, const std::string& path) {
   w.put(c.drill_youngs);
   w.put(c.drill_poisson);
   w.put(c.mechanical_dt);
-  w.put(c.drill);
+  put_view(w, c.drill);
   w.put(c.bucket_radius);
   w.put(c.floor_z);
   w.put(c.bed_top_z);
@@ -501,7 +517,7 @@ void save_trace(const MechanicalTrace& t, const std::string& path) {
   w.put_vec(t.x0);
   w.put_vec(t.y0);
   w.put_vec(t.z0);
-  w.put(t.drill0);
+  put_view(w, t.drill0);
   w.put<std::uint64_t>(t.steps.size());
   for (const auto& s : t.steps) {
     w.put(s.t0);
@@ -512,7 +528,7 @@ void save_trace(const MechanicalTrace& t, const std::string& path) {
     w.put_vec(s.pairs);
     w.put_vec(s.drill);
     w.put_vec(s.walls);
-    w.put(s.drill_view);
+    put_view(w, s.drill_view);
     w.put_vec(s.x);
     w.put_vec(s.y);
     w.put_vec(s.z);
@@ -536,9 +552,7 @@ MechanicalTrace load_trace(const std::string& path, const std::string& expected_
                            "give a file written by icedrill diagnose --run, or a new path");
   const std::string body = data.substr(sizeof(kMagic));
   Reader r(body, path);
-  if (r.get<std::uint32_t>() != kTraceVersion ||
-      r.get<std::uint32_t>() != sizeof(TraceStep::Pair) ||
-      r.get<std::uint32_t>() != sizeof(engine::DrillView))
+  if (r.get<std::uint32_t>() != kTraceVersion || r.get<std::uint32_t>() != sizeof(TraceStep::Pair))
     throw core::InputError("trace file of another version or build", path,
                            "delete it and let icedrill diagnose --run write it again");
   MechanicalTrace t;
@@ -556,7 +570,7 @@ MechanicalTrace load_trace(const std::string& path, const std::string& expected_
   c.drill_youngs = r.get<double>();
   c.drill_poisson = r.get<double>();
   c.mechanical_dt = r.get<double>();
-  c.drill = r.get<engine::DrillView>();
+  c.drill = get_view(r);
   c.bucket_radius = r.get<double>();
   c.floor_z = r.get<double>();
   c.bed_top_z = r.get<double>();
@@ -566,7 +580,7 @@ MechanicalTrace load_trace(const std::string& path, const std::string& expected_
   t.x0 = r.get_vec<double>();
   t.y0 = r.get_vec<double>();
   t.z0 = r.get_vec<double>();
-  t.drill0 = r.get<engine::DrillView>();
+  t.drill0 = get_view(r);
   const auto steps = r.get<std::uint64_t>();
   const std::size_t n = c.radius.size();
   for (std::uint64_t k = 0; k < steps; ++k) {
@@ -579,7 +593,7 @@ MechanicalTrace load_trace(const std::string& path, const std::string& expected_
     s.pairs = r.get_vec<TraceStep::Pair>();
     s.drill = r.get_vec<TraceStep::Drill>();
     s.walls = r.get_vec<TraceStep::Wall>();
-    s.drill_view = r.get<engine::DrillView>();
+    s.drill_view = get_view(r);
     s.x = r.get_vec<double>();
     s.y = r.get_vec<double>();
     s.z = r.get_vec<double>();
