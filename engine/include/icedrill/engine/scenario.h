@@ -67,7 +67,7 @@ struct SolverSpec {
   double gravity = 1.62;           // m/s²
   int reorder_every = 25;          // list rebuilds between Morton re-orderings
   DampingModel damping = DampingModel::kCalibrated;
-  double max_speed = 5.0;  // m/s; a faster particle is a runaway
+  double max_speed = 5.0;              // m/s; a faster particle is a runaway
   bool drill_rolling_relative = true;  // rolling resistance on spin relative to the drill
 };
 

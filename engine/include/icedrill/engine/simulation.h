@@ -34,16 +34,16 @@ struct RunSummary {
   std::size_t particles = 0;
   std::int64_t steps = 0;  // steps taken by this invocation
   double simulated_time = 0.0, wall_time = 0.0, dt = 0.0;
-  double loop_time = 0.0;          // wall time of the stepping loop alone (no bed preparation) [s]
-  double loop_cpu_time = 0.0;      // CPU time of the process over the loop, all threads [s]
-  double final_depth = 0.0;        // bit depth below the bed surface at the end [m]
-  double mean_torque = 0.0;        // over the last 10 % of the samples [N·m]
+  double loop_time = 0.0;           // wall time of the stepping loop alone (no bed preparation) [s]
+  double loop_cpu_time = 0.0;       // CPU time of the process over the loop, all threads [s]
+  double final_depth = 0.0;         // bit depth below the bed surface at the end [m]
+  double mean_torque = 0.0;         // over the last 10 % of the samples [N·m]
   double mean_couple_torque = 0.0;  // of which from rolling couples (same window) [N·m]
-  double mean_force = 0.0;         // same window [N]
-  double work = 0.0;               // drive work [J]
-  double kinetic_energy = 0.0;     // at the end [J]
-  double mean_coordination = 0.0;  // 2 × pair contacts / particles at the end
-  std::int64_t rebuilds = 0;  // neighbour-list rebuilds during this invocation's steps
+  double mean_force = 0.0;          // same window [N]
+  double work = 0.0;                // drive work [J]
+  double kinetic_energy = 0.0;      // at the end [J]
+  double mean_coordination = 0.0;   // 2 × pair contacts / particles at the end
+  std::int64_t rebuilds = 0;        // neighbour-list rebuilds during this invocation's steps
   bool bed_from_cache = false;
   double bed_top = 0.0;
   std::size_t frozen = 0;
