@@ -59,6 +59,16 @@ void read_pod(std::istream& in, T& v) {
   if (!in) throw core::InputError("checkpoint is truncated");
 }
 
+// Velocity Verlet's half kick of particle i: v += h (F/m − g ẑ), ω += h T/I.
+inline void half_kick(Particles& p, std::size_t i, double h, double g) {
+  p.vx[i] += h * p.fx[i] * p.inv_mass[i];
+  p.vy[i] += h * p.fy[i] * p.inv_mass[i];
+  p.vz[i] += h * (p.fz[i] * p.inv_mass[i] - g);
+  p.wx[i] += h * p.tx[i] * p.inv_inertia[i];
+  p.wy[i] += h * p.ty[i] * p.inv_inertia[i];
+  p.wz[i] += h * p.tz[i] * p.inv_inertia[i];
+}
+
 // The step totals as checkpoints store them (the layout of format "icedrlc1"; fields added
 // to StepTotals later are recomputed by the next step and not stored).
 struct StoredTotals {
@@ -878,9 +888,6 @@ void Dem::step() {
     double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
     double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
     double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
-    const double *fx = p_.fx.data(), *fy = p_.fy.data(), *fz = p_.fz.data();
-    const double *tx = p_.tx.data(), *ty = p_.ty.data(), *tz = p_.tz.data();
-    const double *im = p_.inv_mass.data(), *ii = p_.inv_inertia.data();
     const double* r = p_.radius.data();
     const double *x0 = x0_.data(), *y0 = y0_.data(), *z0 = z0_.data();
     const std::uint8_t* fr = p_.frozen.data();
@@ -892,12 +899,7 @@ void Dem::step() {
 #pragma omp parallel for num_threads(s_.threads) schedule(static) reduction(|| : moved)
     for (std::size_t i = 0; i < n; ++i) {
       if (!fr[i]) {
-        vx[i] += h * fx[i] * im[i];
-        vy[i] += h * fy[i] * im[i];
-        vz[i] += h * (fz[i] * im[i] - g);
-        wx[i] += h * tx[i] * ii[i];
-        wy[i] += h * ty[i] * ii[i];
-        wz[i] += h * tz[i] * ii[i];
+        half_kick(p_, i, h, g);
         x[i] += dt * vx[i];
         y[i] += dt * vy[i];
         z[i] += dt * vz[i];
@@ -926,22 +928,10 @@ void Dem::step() {
   compute_forces(true);
   n = na_;
   {
-    double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
-    double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
-    const double *fx = p_.fx.data(), *fy = p_.fy.data(), *fz = p_.fz.data();
-    const double *tx = p_.tx.data(), *ty = p_.ty.data(), *tz = p_.tz.data();
-    const double *im = p_.inv_mass.data(), *ii = p_.inv_inertia.data();
     const std::uint8_t* fr = p_.frozen.data();
 #pragma omp parallel for num_threads(s_.threads) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      if (fr[i]) continue;
-      vx[i] += h * fx[i] * im[i];
-      vy[i] += h * fy[i] * im[i];
-      vz[i] += h * (fz[i] * im[i] - g);
-      wx[i] += h * tx[i] * ii[i];
-      wy[i] += h * ty[i] * ii[i];
-      wz[i] += h * tz[i] * ii[i];
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (!fr[i]) half_kick(p_, i, h, g);
   }
   ++step_;
   work_ += totals_.drill_power * dt;
