@@ -80,15 +80,25 @@ TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
   const double per_run = wall / 18;
   const std::string expected = itest::slurp(dir / "uninterrupted" / "results.csv");
 
-  // Each attempt is killed at a moment drawn uniformly in [1.5, 2.5] run times after its
-  // start: it finishes one or two runs for good and is killed inside the next one or in a
-  // journal write; six attempts do at most 15 of the 18 runs, so every kill lands inside the
-  // campaign. Seeded: the same draws every time.
+  // Each attempt waits until its child has journalled one more run for good, then kills it at
+  // a moment drawn uniformly in [0, 1] run times later: inside the next run or inside a
+  // journal write. Waiting on the journal rather than on the clock keeps every attempt
+  // progressing however slow the machine is (a sanitizer build starts far slower than it
+  // runs); six attempts finish at least 6 and at most 12 of the 18 runs. Seeded draws.
+  const fs::path runs_dir = dir / "killed" / "runs";
+  const auto journalled = [&runs_dir] {
+    int n = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(runs_dir, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".json") ++n;
+    return n;
+  };
   core::Rng rng(20261213);
   int kills = 0;
   for (int attempt = 0; attempt < 40 && kills < 6; ++attempt) {
     auto opt = options(dir, "killed");
     opt.resume = true;
+    const int before = journalled();
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
@@ -102,10 +112,17 @@ TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
       }
       ::_exit(code);
     }
-    std::this_thread::sleep_for(std::chrono::duration<double>(per_run * rng.uniform(1.5, 2.5)));
-    ::kill(pid, SIGKILL);
     int status = 0;
-    ::waitpid(pid, &status, 0);
+    pid_t reaped = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (journalled() <= before && std::chrono::steady_clock::now() < deadline &&
+           (reaped = ::waitpid(pid, &status, WNOHANG)) == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (reaped == 0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(per_run * rng.uniform(0.0, 1.0)));
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+    }
     if (WIFSIGNALED(status)) {
       ++kills;
     } else {
