@@ -2,6 +2,7 @@
 // mismatch, name the missing physics and refit it by re-simulating through the engine (thermal
 // replay of one mechanical run, docs/diagnose.md). Thin: parse, call icedrill_diagnose, print.
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -27,8 +28,38 @@ struct DiagnoseArgs {
   std::string recording, scenario, out, run, baseline, candidates, export_lanes;
   int threads = 1;
   int window = 10;
+  int realisations = 0;
   bool json = false;
 };
+
+// The stored mechanical run at `path` when it exists (and belongs to the scenario's
+// mechanics), else a new one, saved there when a path is given.
+std::shared_ptr<diagnose::MechanicalTrace> obtain_trace(const core::Json& scenario,
+                                                        const std::string& source,
+                                                        const std::string& path,
+                                                        const DiagnoseArgs& a, bool& reused) {
+  using namespace diagnose;
+  const std::string key = mechanics_key(scenario);
+  reused = !path.empty() && std::filesystem::exists(path);
+  if (reused) return std::make_shared<MechanicalTrace>(load_trace(path, key));
+  TraceOptions topt;
+  topt.threads = a.threads;
+  topt.window = a.window;
+  auto trace = std::make_shared<MechanicalTrace>(record_trace(scenario, source, topt));
+  if (!path.empty()) save_trace(*trace, path);
+  return trace;
+}
+
+// Bed seed of realisation k (k = 1, 2, ...): far from the scenario's own seed and from the
+// small seeds people pick by hand, so that an ensemble member does not repeat a bed the
+// recording was made on.
+std::uint64_t realisation_seed(const core::Json& scenario, int k) {
+  std::uint64_t seed = 1;
+  if (scenario.contains("bed") && scenario["bed"].contains("seed") &&
+      scenario["bed"]["seed"].is_number_unsigned())
+    seed = scenario["bed"]["seed"].get<std::uint64_t>();
+  return seed + 1000u * static_cast<std::uint64_t>(k);
+}
 
 void export_lanes(const DiagnoseArgs& a) {
   if (a.out.empty())
@@ -61,6 +92,10 @@ void run_diagnose(const DiagnoseArgs& a) {
   if (a.threads < 1 || a.window < 1)
     throw core::InputError("--threads and --window must be at least 1", "icedrill diagnose",
                            "give positive counts");
+  if (a.realisations < 0 || a.realisations == 1 || a.realisations > 16)
+    throw core::InputError("--realisations " + std::to_string(a.realisations), "icedrill diagnose",
+                           "give 0 (none) or 2 to 16 other bed seeds (a spread needs at least "
+                           "three beds)");
   // Everything that can be wrong with the inputs is checked before any simulation.
   const Recording rec = read_recording(a.recording);
   const core::Json scenario = core::read_json_file(a.scenario);
@@ -90,19 +125,9 @@ void run_diagnose(const DiagnoseArgs& a) {
   }
 
   // The mechanical run: stored (--run, reused when it exists) or made now.
-  const std::string key = mechanics_key(scenario);
-  std::shared_ptr<MechanicalTrace> trace;
   bool reused = false;
-  if (!a.run.empty() && std::filesystem::exists(a.run)) {
-    trace = std::make_shared<MechanicalTrace>(load_trace(a.run, key));
-    reused = true;
-  } else {
-    TraceOptions topt;
-    topt.threads = a.threads;
-    topt.window = a.window;
-    trace = std::make_shared<MechanicalTrace>(record_trace(scenario, a.scenario, topt));
-    if (!a.run.empty()) save_trace(*trace, a.run);
-  }
+  const std::shared_ptr<MechanicalTrace> trace =
+      obtain_trace(scenario, a.scenario, a.run, a, reused);
   if (trace->end_time + 0.5 * rec.median_step() < rec.end())
     throw core::InputError("the recording runs to " + std::to_string(rec.end()) +
                                " s but the stored run ends at " + std::to_string(trace->end_time) +
@@ -124,7 +149,30 @@ void run_diagnose(const DiagnoseArgs& a) {
       }
     }
   }
-  const Attribution att = attribute(rec, sim, candidates);
+  // The bed-realisation ensemble: the same scenario on other packing seeds, one more
+  // mechanical run each (stored beside --run as RUN.realisation-K).
+  std::vector<Series> realisations;
+  double realisation_cpu_s = 0.0;
+  int realisations_reused = 0;
+  for (int k = 1; k <= a.realisations; ++k) {
+    core::Json sk = scenario;
+    sk["bed"]["seed"] = realisation_seed(scenario, k);
+    std::cerr << "icedrill diagnose: bed realisation " << k << " of " << a.realisations << " (seed "
+              << sk["bed"]["seed"].get<std::uint64_t>() << ")\n";
+    bool rk = false;
+    const auto tk = obtain_trace(
+        sk, a.scenario, a.run.empty() ? "" : a.run + ".realisation-" + std::to_string(k), a, rk);
+    if (tk->end_time + 0.5 * rec.median_step() < rec.end())
+      throw core::InputError("the stored realisation " + std::to_string(k) + " ends at " +
+                                 std::to_string(tk->end_time) + " s",
+                             a.run + ".realisation-" + std::to_string(k),
+                             "delete it and let icedrill diagnose --run write it again");
+    realisations_reused += rk ? 1 : 0;
+    realisation_cpu_s += rk ? 0.0 : tk->mechanical_cpu_s;
+    EngineSimulator simk(sk, a.scenario, tk);
+    realisations.push_back(simk.run({}));
+  }
+  const Attribution att = attribute(rec, sim, candidates, {}, realisations);
   DiagnosisReport report = make_report(rec, att);
   report.json["engine"] = {{"particles", trace->context.radius.size()},
                            {"replay_steps", trace->steps.size()},
@@ -134,7 +182,10 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"mechanical_cpu_s", reused ? 0.0 : trace->mechanical_cpu_s},
                            {"replays", sim.replays()},
                            {"lanes_replayed", sim.lanes_replayed()},
-                           {"replay_cpu_s", sim.replay_cpu_s()}};
+                           {"replay_cpu_s", sim.replay_cpu_s()},
+                           {"realisations", a.realisations},
+                           {"realisations_reused", realisations_reused},
+                           {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
   if (!figure_note.empty()) std::cerr << "icedrill: warning: " << figure_note << "\n";
   if (a.json) {
@@ -166,6 +217,10 @@ void setup_diagnose_command(CLI::App& root) {
   cmd->add_option("--window", args->window,
                   "thermal steps merged per replay step of the stored run")
       ->capture_default_str();
+  cmd->add_option("--realisations", args->realisations,
+                  "other bed seeds to simulate the baseline on (0, or 2-16): their spread is "
+                  "the packing randomness a mismatch must exceed (docs/diagnose.md)")
+      ->capture_default_str();
   cmd->add_option("--export-lanes", args->export_lanes,
                   "write every heat lane of an icedrill simulate run.h5 as a recording-format "
                   "CSV into -o DIR and stop");
@@ -174,6 +229,8 @@ void setup_diagnose_command(CLI::App& root) {
                "  icedrill diagnose --recording rig.csv --scenario small.json -o diag --threads 2\n"
                "  icedrill diagnose --recording rig.csv --scenario small.json --run small.trace "
                "-o diag --candidates convection,sensor_lag --json\n"
+               "  icedrill diagnose --recording rig.csv --scenario small.json --run small.trace "
+               "--realisations 3 -o diag\n"
                "  icedrill diagnose --recording rig.csv --scenario small.json --baseline base.csv "
                "-o diag\n"
                "  icedrill diagnose --export-lanes run.h5 -o lanes\n");

@@ -10,6 +10,8 @@
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_multimin.h>
 #include <gsl/gsl_roots.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
 
 #include "icedrill/core/error.h"
 
@@ -19,6 +21,34 @@ namespace {
 using Prediction = std::map<std::string, std::vector<double>>;
 constexpr double kChi2_95_1 = 3.841458820694124;  // χ²₁ 95 % quantile (profile interval)
 constexpr double kZ975 = 1.959963984540054;
+
+// Per-sensor statistics of one residual that do not depend on how it was whitened: RMSE and
+// largest error of recording − prediction − offset over the objective's rows, the
+// dispersion of the whitened innovations and their Ljung–Box test.
+void add_residual_stats(FitStats& st, const std::string& sensor, const std::vector<double>& e,
+                        double offset, const std::vector<double>& innov) {
+  double sq = 0.0, mx = 0.0;
+  for (double v : e) {
+    sq += (v - offset) * (v - offset);
+    mx = std::max(mx, std::abs(v - offset));
+  }
+  st.rmse_c[sensor] = std::sqrt(sq / static_cast<double>(e.size()));
+  st.max_abs_c[sensor] = mx;
+  st.max_abs_all_c = std::max(st.max_abs_all_c, mx);
+  st.rmse_all_c += sq;
+  if (innov.size() >= 30) {
+    const NoiseModel left = fit_noise(innov);
+    if (left.variance > 0.0) {
+      st.dispersion = std::max(st.dispersion, left.long_run_variance() / left.variance);
+    }
+  }
+  const LjungBox lb = ljung_box(innov, 20, 0);
+  if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
+}
+
+// A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
+// thermocouple's resolution).
+constexpr double kVarianceFloor = 1e-12;
 
 // −2 log L of a prediction: per sensor, residual e = y − p on rows [0, rows), prewhitened
 // with that sensor's fixed AR coefficients; the offset (a constant in e) becomes the mean of
@@ -30,8 +60,15 @@ struct Objective {
   // Kalman filtering instead of the AR(p) filter.
   std::map<std::string, Ar1PlusWhite> state_space;
   std::size_t rows = 0;
+  // Bed-realisation ensemble (empty without one): `shift` moves a prediction from the primary
+  // bed to the ensemble mean; `shapes` are the members' deviations from that mean, scaled so
+  // that Σ_j s_j s_jᵀ is the covariance of a new realisation about the mean (random effects
+  // β_j ~ N(0, 1)). Full recording length, per sensor.
+  Prediction shift;
+  std::vector<Prediction> shapes;
 
   FitStats evaluate(const Prediction& pred) const {
+    if (!shapes.empty()) return evaluate_with_realisations(pred);
     FitStats st;
     for (const auto& sensor : rec->sensors) {
       const auto& p = pred.at(sensor.name);
@@ -68,30 +105,154 @@ struct Objective {
       double ss = 0.0;
       for (double v : innov) ss += v * v;
       const double n = static_cast<double>(innov.size());
-      // A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
-      // thermocouple's resolution).
-      const double s2 = std::max(ss / n, 1e-12);
+      const double s2 = std::max(ss / n, kVarianceFloor);
       st.minus2loglik += log_det + n * (std::log(2.0 * M_PI * s2) + 1.0);
       st.innovations += innov.size();
       st.parameters += 2;  // offset and σ
       st.offset_c[sensor.name] = offset;
-      double sq = 0.0, mx = 0.0;
-      for (double v : e) {
-        sq += (v - offset) * (v - offset);
-        mx = std::max(mx, std::abs(v - offset));
+      add_residual_stats(st, sensor.name, e, offset, innov);
+    }
+    st.rmse_all_c = std::sqrt(st.rmse_all_c / static_cast<double>(rows * rec->sensors.size()));
+    return st;
+  }
+
+ private:
+  // The sensor's whitening filter applied to x (rows [0, rows)); log_det: Σ ln F_t of the
+  // Kalman filter (0 for the AR filter, whose innovations are conditional on its first p).
+  std::vector<double> whiten(const std::string& sensor, const std::vector<double>& x,
+                             double& log_det) const {
+    log_det = 0.0;
+    auto ss_it = state_space.find(sensor);
+    if (ss_it != state_space.end()) return standardized_innovations(x, ss_it->second, log_det);
+    return prewhiten(x, noise.at(sensor).phi);
+  }
+
+  // With the ensemble: e = y − p − shift − Σ_j β_j s_j − c per sensor, whitened; the offsets
+  // c are profiled out (projected), σ² per sensor profiled, and the random effects β (shared by
+  // all sensors: one realisation moves every sensor) are the penalised least-squares solution
+  // of Σ_s |a_s − B_s β|²/σ_s² + |β|², alternated with σ². −2 log L adds |β|² and
+  // ln det(I + Σ_s B_sᵀB_s/σ_s²), which makes it the marginal likelihood with β integrated out
+  // (exact for the final σ²).
+  FitStats evaluate_with_realisations(const Prediction& pred) const {
+    FitStats st;
+    const std::size_t m = shapes.size();
+    struct Part {
+      std::string name;
+      std::vector<double> raw, e;  // y − p, and y − p − shift
+      std::vector<double> a, z1;   // whitened e with the offset projected out; whitened 1
+      std::vector<double> ze;      // whitened e
+      Eigen::MatrixXd b, zb;       // whitened shapes, projected and not
+      double log_det = 0.0, s2 = 1.0;
+    };
+    std::vector<Part> parts;
+    for (const auto& sensor : rec->sensors) {
+      Part pt;
+      pt.name = sensor.name;
+      const auto& p = pred.at(sensor.name);
+      const auto& sh = shift.at(sensor.name);
+      pt.raw.resize(rows);
+      pt.e.resize(rows);
+      for (std::size_t i = 0; i < rows; ++i) {
+        pt.raw[i] = sensor.values_c[i] - p[i];
+        pt.e[i] = pt.raw[i] - sh[i];
       }
-      st.rmse_c[sensor.name] = std::sqrt(sq / static_cast<double>(rows));
-      st.max_abs_c[sensor.name] = mx;
-      st.max_abs_all_c = std::max(st.max_abs_all_c, mx);
-      st.rmse_all_c += sq;
-      if (innov.size() >= 30) {
-        const NoiseModel left = fit_noise(innov);
-        if (left.variance > 0.0) {
-          st.dispersion = std::max(st.dispersion, left.long_run_variance() / left.variance);
+      double ld = 0.0;
+      pt.ze = whiten(sensor.name, pt.e, pt.log_det);
+      pt.z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
+      const std::size_t nz = pt.ze.size();
+      double z11 = 0.0;
+      for (double v : pt.z1) z11 += v * v;
+      auto project = [&](std::vector<double> x) {
+        double c = 0.0;
+        for (std::size_t i = 0; i < nz; ++i) c += x[i] * pt.z1[i];
+        c = z11 > 0.0 ? c / z11 : 0.0;
+        for (std::size_t i = 0; i < nz; ++i) x[i] -= c * pt.z1[i];
+        return x;
+      };
+      pt.a = project(pt.ze);
+      pt.b.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
+      pt.zb.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
+      for (std::size_t j = 0; j < m; ++j) {
+        const auto& col = shapes[j].at(sensor.name);
+        const std::vector<double> zc =
+            whiten(sensor.name, std::vector<double>(col.begin(), col.begin() + long(rows)), ld);
+        const std::vector<double> pc = project(zc);
+        for (std::size_t i = 0; i < nz; ++i) {
+          pt.zb(long(i), long(j)) = zc[i];
+          pt.b(long(i), long(j)) = pc[i];
         }
       }
-      const LjungBox lb = ljung_box(innov, 20, 0);
-      if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
+      double ss = 0.0;
+      for (double v : pt.a) ss += v * v;
+      pt.s2 = std::max(ss / static_cast<double>(nz), kVarianceFloor);
+      parts.push_back(std::move(pt));
+    }
+    Eigen::VectorXd beta = Eigen::VectorXd::Zero(long(m));
+    Eigen::MatrixXd A;
+    for (int it = 0; it < 50; ++it) {
+      A = Eigen::MatrixXd::Identity(long(m), long(m));
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(long(m));
+      for (const auto& pt : parts) {
+        const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
+        A += pt.b.transpose() * pt.b / pt.s2;
+        g += pt.b.transpose() * a / pt.s2;
+      }
+      const Eigen::VectorXd next = A.ldlt().solve(g);
+      double change = (next - beta).norm();
+      beta = next;
+      for (auto& pt : parts) {
+        const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
+        const double s2 =
+            std::max((a - pt.b * beta).squaredNorm() / double(pt.a.size()), kVarianceFloor);
+        change += std::abs(s2 - pt.s2) / pt.s2;
+        pt.s2 = s2;
+      }
+      if (change < 1e-10) break;
+    }
+    double log_det_a = 0.0;
+    {
+      A = Eigen::MatrixXd::Identity(long(m), long(m));
+      for (const auto& pt : parts) A += pt.b.transpose() * pt.b / pt.s2;
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+      const Eigen::VectorXd d = ldlt.vectorD();
+      for (Eigen::Index i = 0; i < d.size(); ++i) log_det_a += std::log(std::max(d[i], 1e-300));
+    }
+    st.minus2loglik = beta.squaredNorm() + log_det_a;
+    st.realisation_effects.assign(beta.data(), beta.data() + beta.size());
+    for (const auto& pt : parts) {
+      const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
+      const Eigen::VectorXd u = a - pt.b * beta;
+      const double n = static_cast<double>(u.size());
+      st.minus2loglik += pt.log_det + n * (std::log(2.0 * M_PI * pt.s2) + 1.0);
+      st.innovations += std::size_t(u.size());
+      st.parameters += 2;  // offset and σ
+      // The offset of the full model, and the realisation term on every recording sample.
+      const Eigen::Map<const Eigen::VectorXd> ze(pt.ze.data(), long(pt.ze.size()));
+      const Eigen::Map<const Eigen::VectorXd> z1(pt.z1.data(), long(pt.z1.size()));
+      const double z11 = z1.squaredNorm();
+      const double offset = z11 > 0.0 ? z1.dot(ze - pt.zb * beta) / z11 : 0.0;
+      st.offset_c[pt.name] = offset;
+      const auto& sh = shift.at(pt.name);
+      std::vector<double> real(sh);
+      for (std::size_t j = 0; j < m; ++j) {
+        const auto& col = shapes[j].at(pt.name);
+        for (std::size_t i = 0; i < real.size(); ++i) real[i] += beta[long(j)] * col[i];
+      }
+      double sq = 0.0;
+      for (std::size_t i = 0; i < rows; ++i) {
+        const double r = pt.raw[i] - real[i] - offset;
+        sq += r * r;
+      }
+      st.rmse_adjusted_c[pt.name] = std::sqrt(sq / static_cast<double>(rows));
+      st.realisation_c[pt.name] = std::move(real);
+      // The plain residual's statistics, with its own GLS offset (no realisation term).
+      double ld = 0.0;
+      const std::vector<double> zr = whiten(pt.name, pt.raw, ld);
+      double raw_offset = 0.0;
+      for (std::size_t i = 0; i < zr.size(); ++i) raw_offset += zr[i] * pt.z1[i];
+      raw_offset = z11 > 0.0 ? raw_offset / z11 : 0.0;
+      add_residual_stats(st, pt.name, pt.raw, raw_offset,
+                         std::vector<double>(u.data(), u.data() + u.size()));
     }
     st.rmse_all_c = std::sqrt(st.rmse_all_c / static_cast<double>(rows * rec->sensors.size()));
     return st;
@@ -405,12 +566,69 @@ std::map<std::string, NoiseModel> noise_from_residual(const Recording& rec, cons
   return out;
 }
 
-Prediction with_offsets(const Prediction& p, const FitStats& st) {
+// The prediction plus the fit's bed-realisation term (unchanged without an ensemble).
+Prediction with_realisation(const Prediction& p, const FitStats& st) {
   Prediction q = p;
+  for (auto& [name, v] : q) {
+    auto it = st.realisation_c.find(name);
+    if (it == st.realisation_c.end()) continue;
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] += it->second[i];
+  }
+  return q;
+}
+
+// What the fitted model predicts on the recording: prediction, realisation term and offsets.
+Prediction with_offsets(const Prediction& p, const FitStats& st) {
+  Prediction q = with_realisation(p, st);
   for (auto& [name, v] : q) {
     for (double& x : v) x += st.offset_c.at(name);
   }
   return q;
+}
+
+// The RMSE that the verdict's checks read: what the statistical model (with the realisation
+// term when there is one) leaves unexplained.
+double model_rmse(const FitStats& st, const std::string& sensor) {
+  auto it = st.rmse_adjusted_c.find(sensor);
+  return it != st.rmse_adjusted_c.end() ? it->second : st.rmse_c.at(sensor);
+}
+
+// Sets up the objective's ensemble terms from the members' baselines (docs/diagnose.md, "Bed
+// realisation") and returns the rms spread per sensor.
+std::map<std::string, double> set_realisations(Objective& obj, const Prediction& primary,
+                                               const std::vector<Prediction>& others) {
+  std::map<std::string, double> spread;
+  obj.shift.clear();
+  obj.shapes.clear();
+  if (others.empty()) return spread;
+  std::vector<const Prediction*> members{&primary};
+  for (const auto& o : others) members.push_back(&o);
+  const double m = static_cast<double>(members.size());
+  // Covariance of a new realisation about the mean of m: (1 + 1/m) S, S the sample covariance.
+  const double scale = std::sqrt((1.0 + 1.0 / m) / (m - 1.0));
+  obj.shapes.assign(members.size(), Prediction{});
+  for (const auto& [name, base] : primary) {
+    const std::size_t n = base.size();
+    std::vector<double> mean(n, 0.0);
+    for (const Prediction* p : members) {
+      for (std::size_t i = 0; i < n; ++i) mean[i] += p->at(name)[i] / m;
+    }
+    std::vector<double> sh(n);
+    for (std::size_t i = 0; i < n; ++i) sh[i] = mean[i] - base[i];
+    obj.shift[name] = sh;
+    double var = 0.0;
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      std::vector<double> d(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        d[i] = members[k]->at(name)[i] - mean[i];
+        var += d[i] * d[i] / ((m - 1.0) * static_cast<double>(n));
+        d[i] *= scale;
+      }
+      obj.shapes[k][name] = std::move(d);
+    }
+    spread[name] = std::sqrt(var);
+  }
+  return spread;
 }
 
 double correlation_of_effects(const Prediction& a, const Prediction& b, const Prediction& base) {
@@ -450,7 +668,8 @@ void AttributionOptions::validate() const {
 }
 
 Attribution attribute(const Recording& recording, Simulator& simulator,
-                      const std::vector<Candidate>& candidates, const AttributionOptions& options) {
+                      const std::vector<Candidate>& candidates, const AttributionOptions& options,
+                      const std::vector<Series>& realisations) {
   options.validate();
   gsl_set_error_handler_off();
   Attribution out;
@@ -464,6 +683,12 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   obj.rec = &recording;
   obj.rows = n;
   for (const auto& s : recording.sensors) obj.noise[s.name] = NoiseModel{};
+  if (!realisations.empty()) {
+    std::vector<Prediction> others;
+    for (const auto& r : realisations) others.push_back(on_times(r, recording, "a realisation"));
+    out.realisation_sd_c = set_realisations(obj, out.baseline_prediction, others);
+    out.realisation_members = static_cast<int>(others.size()) + 1;
+  }
   FitStats white_base = obj.evaluate(out.baseline_prediction);
   out.before = locate(recording, with_offsets(out.baseline_prediction, white_base), options.locate);
   for (const auto& s : out.before.sensors) obj.noise[s.sensor] = s.noise;
@@ -489,8 +714,9 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     // The noise model from the located segments still carries the mismatch's shape; the best
     // fit's residual is the better estimate of the noise. All models are rescored with it so
     // that their BICs stay comparable.
-    const Prediction& best =
-        fits.front().delta_bic > 0 ? fits.front().fitted : out.baseline_prediction;
+    const Prediction best = fits.front().delta_bic > 0
+                                ? with_realisation(fits.front().fitted, fits.front().stats)
+                                : with_realisation(out.baseline_prediction, out.baseline);
     obj.noise = noise_from_residual(recording, best, options.noise);
     if (options.state_space_noise) {
       for (const auto& sn : recording.sensors) {
@@ -578,9 +804,11 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
       std::size_t count = 0;
       for (const auto& s : recording.sensors) {
         const double off = st.offset_c.at(s.name);
+        const auto real = st.realisation_c.find(s.name);
         std::vector<double> r(n - split);
         for (std::size_t i = 0; i < n; ++i) {
-          const double e = s.values_c[i] - p.at(s.name)[i] - off;
+          const double e = s.values_c[i] - p.at(s.name)[i] - off -
+                           (real != st.realisation_c.end() ? real->second[i] : 0.0);
           if (i < split) {
             train_sq += e * e;
           } else {
@@ -620,7 +848,7 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   }
   for (const auto& sl : out.after.sensors) {
     const double sd = std::sqrt(sl.noise.variance);
-    const double rmse = best->stats.rmse_c.at(sl.sensor);
+    const double rmse = model_rmse(best->stats, sl.sensor);
     if (rmse > options.rmse_noise_ratio_max * sd) {
       problems.push_back("refit RMSE " + std::to_string(rmse) + " K on " + sl.sensor +
                          " is more than " + std::to_string(options.rmse_noise_ratio_max) +
@@ -679,6 +907,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
   j["reason"] = reason;
   j["simulator"] = simulator;
   j["simulations"] = evaluations;
+  j["bed_realisations"] = {{"members", realisation_members}, {"spread_sd_c", realisation_sd_c}};
   auto stats_json = [](const FitStats& s) {
     return core::Json{{"minus2loglik", s.minus2loglik},
                       {"bic", s.bic},
@@ -690,6 +919,8 @@ core::Json Attribution::to_json(const Recording& recording) const {
                       {"rmse_all_c", s.rmse_all_c},
                       {"max_abs_error_all_c", s.max_abs_all_c},
                       {"dispersion", s.dispersion},
+                      {"rmse_realisation_adjusted_c", s.rmse_adjusted_c},
+                      {"realisation_effects", s.realisation_effects},
                       {"ljung_box",
                        {{"q", s.whiteness.q},
                         {"lags", s.whiteness.lags},

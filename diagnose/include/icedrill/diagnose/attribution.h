@@ -68,6 +68,14 @@ struct FitStats {
   std::map<std::string, double> rmse_c;    // recording − (prediction + offset), per sensor
   std::map<std::string, double> max_abs_c;
   double rmse_all_c = 0.0, max_abs_all_c = 0.0;
+  // With a bed-realisation ensemble (attribute's `realisations`): the part of the residual put
+  // down to the bed's packing randomness, per sensor on the recording's times (the shift from
+  // the primary bed to the ensemble mean plus the fitted random effects), the random effects'
+  // values (each N(0, 1) a priori) and the RMSE left once it is removed. rmse_c and max_abs_c
+  // above are always the plain residual (recording − prediction − offset). Empty without one.
+  std::map<std::string, std::vector<double>> realisation_c;
+  std::vector<double> realisation_effects;
+  std::map<std::string, double> rmse_adjusted_c;
   LjungBox whiteness;  // pooled over sensors (the worst p-value)
   // Long-run / marginal variance of the prewhitened innovations (largest over sensors, at
   // least 1): what the fixed noise model did not whiten. Intervals are widened by it
@@ -112,15 +120,24 @@ struct Attribution {
   std::map<std::string, Ar1PlusWhite> state_space;  // when state_space_noise was used
   std::string simulator;
   int evaluations = 0;
+  // Bed-realisation ensemble: members (the primary bed included; 0 without one) and, per
+  // sensor, the rms over time of the members' spread about their mean (K).
+  int realisation_members = 0;
+  std::map<std::string, double> realisation_sd_c;
 
   const CandidateFit* best() const { return ranked.empty() ? nullptr : &ranked.front(); }
   core::Json to_json(const Recording& recording) const;
 };
 
 // The whole diagnosis of one recording. `candidates` the simulator does not support are kept
-// in the ranking as unsupported (not fitted).
+// in the ranking as unsupported (not fitted). `realisations`: the baseline simulated on other
+// bed realisations (other packing seeds of the same scenario; the simulator's own bed is the
+// primary member). With one or more, every prediction is moved to the ensemble mean and the
+// members' spread about it enters the likelihood as a random effect (docs/diagnose.md, "Bed
+// realisation"): a mismatch the packing randomness explains is not missing physics.
 Attribution attribute(const Recording& recording, Simulator& simulator,
                       const std::vector<Candidate>& candidates,
-                      const AttributionOptions& options = {});
+                      const AttributionOptions& options = {},
+                      const std::vector<Series>& realisations = {});
 
 }  // namespace icedrill::diagnose

@@ -1,0 +1,110 @@
+// The bed-realisation ensemble of a diagnosis (docs/diagnose.md, "Bed realisation") on the
+// lumped surrogate: there a "bed" is a scale of the bit–soil and soil contact conductances
+// (through G_real, a ∝ G^(-1/3)), which is what another packing of the same soil does to the
+// DEM bit's cooling. A recording made on a bed that conducts 12 % less than the simulated one
+// is a mismatch that the packing explains: without the ensemble the diagnosis names it (a false
+// alarm), with it the answer is "no significant missing physics"; a hidden heat term on top of
+// such a gap is still named.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "icedrill/diagnose/attribution.h"
+#include "lumped_simulator.h"
+#include "synthetic_recording.h"
+
+namespace icedrill::diagnose {
+namespace {
+
+using testing::LumpedSimulator;
+using testing::LumpedTruthExtras;
+using testing::make_recording;
+
+// Lumped-model parameters of a bed conducting `scale` times the nominal bed.
+ParameterSet bed(double scale) {
+  return {{"heat.contact_conduction.real_shear_modulus", 3e9 / (scale * scale * scale)}};
+}
+
+// The baseline on four other beds (the primary, scale 1, is the simulator itself): sample
+// standard deviation of the five scales 0.07.
+std::vector<Series> ensemble() {
+  std::vector<Series> out;
+  for (double s : {0.9, 1.08, 0.96, 1.06}) out.push_back(LumpedSimulator(bed(s)).run({}));
+  return out;
+}
+
+// A recording made on a bed of conductance scale `scale`, with the hidden settings, a 5×
+// finer step and a power ripple as in the other attribution tests.
+Recording recording_on_bed(double scale, const SimSettings& hidden, std::uint64_t seed) {
+  LumpedTruthExtras extras;
+  extras.ripple = 0.03;
+  extras.ripple_period_s = 7.0;
+  LumpedSimulator truth(bed(scale), 0.01, 0.5, 120.0, extras);
+  return make_recording(truth.run(hidden), seed);
+}
+
+TEST(BedRealisation, AGapThePackingExplainsIsNoFalseAlarm) {
+  const Recording rec = recording_on_bed(0.88, {}, 31);
+  LumpedSimulator sim;
+  const Attribution plain = attribute(rec, sim, default_candidate_library());
+  // The premise: without the ensemble the gap reads as missing physics.
+  EXPECT_EQ(plain.verdict, "missing_physics") << plain.reason;
+  EXPECT_EQ(plain.realisation_members, 0);
+
+  const Attribution with = attribute(rec, sim, default_candidate_library(), {}, ensemble());
+  EXPECT_EQ(with.verdict, "no_significant_missing_physics") << with.reason;
+  EXPECT_TRUE(with.named.empty());
+  EXPECT_EQ(with.realisation_members, 5);
+  // The realisation term carries the gap: the plain residual's RMSE is the gap's, the
+  // adjusted one is near the noise (sd ≈ 0.095 K, quantised to 0.05 K).
+  ASSERT_EQ(with.baseline.rmse_adjusted_c.count("bit"), 1u);
+  EXPECT_LT(with.baseline.rmse_adjusted_c.at("bit"), 0.5 * with.baseline.rmse_c.at("bit"));
+  EXPECT_GT(with.realisation_sd_c.at("bit"), 0.0);
+  const core::Json j = with.to_json(rec);
+  EXPECT_EQ(j["bed_realisations"]["members"].get<int>(), 5);
+  EXPECT_EQ(j["baseline"]["realisation_effects"].size(), 5u);
+}
+
+TEST(BedRealisation, AHeatTermBeyondThePackingIsStillNamed) {
+  SimSettings hidden;
+  hidden.enable_terms = {"convection"};
+  hidden.values["heat.convection.coefficient"] = 10.0;
+  const Recording rec = recording_on_bed(0.92, hidden, 32);
+  LumpedSimulator sim;
+  const Attribution a = attribute(rec, sim, default_candidate_library(), {}, ensemble());
+  ASSERT_EQ(a.verdict, "missing_physics") << a.reason;
+  const bool named = a.named == "convection" ||
+                     std::find(a.members.begin(), a.members.end(), "convection") != a.members.end();
+  EXPECT_TRUE(named) << a.named;
+  const CandidateFit* fit = nullptr;
+  for (const auto& f : a.ranked) {
+    if (f.name == "convection") fit = &f;
+  }
+  ASSERT_NE(fit, nullptr);
+  ASSERT_EQ(fit->estimates.size(), 1u);
+  EXPECT_LE(fit->estimates[0].lower95, 10.0) << fit->estimates[0].value;
+  EXPECT_GE(fit->estimates[0].upper95, 10.0) << fit->estimates[0].value;
+}
+
+TEST(BedRealisation, IdenticalMembersChangeNothing) {
+  // An ensemble whose members all equal the primary has no spread: every random effect is
+  // zero and the likelihood is the plain one plus ln det(I) = 0.
+  SimSettings hidden;
+  hidden.enable_terms = {"sensor_lag"};
+  hidden.values["heat.sensor_lag.time_constant_s"] = 8.0;
+  const Recording rec = recording_on_bed(1.0, hidden, 33);
+  LumpedSimulator sim;
+  const Attribution plain = attribute(rec, sim, default_candidate_library());
+  const Series same = LumpedSimulator().run({});
+  const Attribution with = attribute(rec, sim, default_candidate_library(), {}, {same, same});
+  EXPECT_EQ(with.verdict, plain.verdict);
+  EXPECT_EQ(with.named, plain.named);
+  EXPECT_NEAR(with.baseline.minus2loglik, plain.baseline.minus2loglik,
+              1e-6 * std::abs(plain.baseline.minus2loglik));
+  for (double b : with.baseline.realisation_effects) EXPECT_EQ(b, 0.0);
+}
+
+}  // namespace
+}  // namespace icedrill::diagnose
