@@ -81,6 +81,9 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
                    "sensor 'thermistor'");
   expect_bad_input(setup("diag-cand", series(0.0)), "unknown candidate 'warp'",
                    "--candidates convection,warp");
+  // A bed-realisation spread needs at least three beds: the scenario's and two others.
+  expect_bad_input(setup("diag-real", series(0.0)), "--realisations 1", "--realisations 1");
+  expect_bad_input(setup("diag-real-neg", series(0.0)), "--realisations -2", "--realisations -2");
 }
 
 TEST(DiagnoseCli, HelpHasExamples) {
