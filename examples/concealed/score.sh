@@ -6,14 +6,19 @@
 # Every case in cases/ is diagnosed against baseline.json; the diagnosis reads only the
 # recording and the baseline scenario. The mechanical run of the baseline is made once and
 # stored (--run $OUT/baseline.trace), so the cases share it. Only the scoring step at the end
-# reads truth/cases.json. Environment: ICEDRILL (binary), OUT (work folder), THREADS (for the
-# one mechanical run), CASES (a subset, e.g. "case01 case07"), SCORE_ONLY=1.
+# reads truth/cases.json. The diagnosis simulates the baseline on REALISATIONS other bed seeds
+# too (default 3; their mechanical runs are stored beside the baseline's as
+# baseline.trace.realisation-K and shared as well), so that the packing randomness is part of
+# its noise model (docs/diagnose.md, "Bed realisation"); REALISATIONS=0 scores without.
+# Environment: ICEDRILL (binary), OUT (work folder), THREADS (for the mechanical runs), CASES (a
+# subset, e.g. "case01 case07"), REALISATIONS, SCORE_ONLY=1.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 icedrill="${ICEDRILL:-$root/build/bin/icedrill}"
 out="${OUT:-${TMPDIR:-/tmp}/icedrill-concealed}"
 threads="${THREADS:-1}"
+realisations="${REALISATIONS:-3}"
 mkdir -p "$out"
 
 cases="${CASES:-$(cd "$here/cases" && ls *.csv | sed 's/\.csv$//')}"
@@ -22,7 +27,8 @@ for c in $cases; do
   [ "${SCORE_ONLY:-0}" = 1 ] && continue
   start=$(date +%s%N)
   if ! "$icedrill" diagnose --recording "$here/cases/$c.csv" --scenario "$here/baseline.json" \
-      --run "$out/baseline.trace" --threads "$threads" -o "$out/$c" --json \
+      --run "$out/baseline.trace" --realisations "$realisations" --threads "$threads" \
+      -o "$out/$c" --json \
       > "$out/$c.json" 2> "$out/$c.err"; then
     echo "$c: icedrill diagnose failed: $(tail -1 "$out/$c.err")" >&2
   fi
