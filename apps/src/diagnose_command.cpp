@@ -1,11 +1,16 @@
 // `icedrill diagnose`: compare a rig recording with the simulation of its scenario, locate the
 // mismatch, name the missing physics and refit it by re-simulating through the engine (thermal
 // replay of one mechanical run, docs/diagnose.md). Thin: parse, call icedrill_diagnose, print.
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "cli_util.h"
 #include "command_registry.h"
@@ -48,6 +53,54 @@ std::shared_ptr<diagnose::MechanicalTrace> obtain_trace(const core::Json& scenar
   auto trace = std::make_shared<MechanicalTrace>(record_trace(scenario, source, topt));
   if (!path.empty()) save_trace(*trace, path);
   return trace;
+}
+
+// One mechanical run a diagnosis needs: the scenario (the recording's, or a bed realisation
+// of it), where it is stored, and what came of it.
+struct TraceJob {
+  core::Json scenario;
+  std::string path;
+  std::shared_ptr<diagnose::MechanicalTrace> trace;
+  bool reused = false;
+};
+
+// Obtains every job's trace. With one job it gets all --threads; with several (a bed-realisation
+// ensemble) the jobs run side by side, one thread each, on min(--threads, jobs) workers: one
+// mechanical run scales less than linearly with threads, separate runs do not share anything.
+void obtain_traces(std::vector<TraceJob>& jobs, const DiagnoseArgs& a) {
+  if (jobs.size() == 1) {
+    jobs[0].trace = obtain_trace(jobs[0].scenario, a.scenario, jobs[0].path, a, jobs[0].reused);
+    return;
+  }
+  DiagnoseArgs one = a;
+  one.threads = 1;
+  const std::size_t workers = std::min<std::size_t>(std::size_t(a.threads), jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(jobs.size());
+  std::mutex log;
+  auto work = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) {
+      try {
+        if (k > 0) {
+          const std::lock_guard<std::mutex> lock(log);
+          std::cerr << "icedrill diagnose: bed realisation " << k << " of " << jobs.size() - 1
+                    << " (seed " << jobs[k].scenario.at("bed").at("seed").get<std::uint64_t>()
+                    << ")\n";
+        }
+        jobs[k].trace = obtain_trace(jobs[k].scenario, a.scenario, jobs[k].path,
+                                     workers > 1 ? one : a, jobs[k].reused);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
 }
 
 // Bed seed of realisation k (k = 1, 2, ...): far from the scenario's own seed and from the
@@ -124,10 +177,21 @@ void run_diagnose(const DiagnoseArgs& a) {
     return;
   }
 
-  // The mechanical run: stored (--run, reused when it exists) or made now.
-  bool reused = false;
-  const std::shared_ptr<MechanicalTrace> trace =
-      obtain_trace(scenario, a.scenario, a.run, a, reused);
+  // The mechanical runs: the scenario's (stored with --run, reused when it exists, or made
+  // now) and the bed-realisation ensemble's, the same scenario on other packing seeds (stored
+  // beside it as RUN.realisation-K).
+  std::vector<TraceJob> jobs(std::size_t(a.realisations) + 1);
+  jobs[0].scenario = scenario;
+  jobs[0].path = a.run;
+  for (int k = 1; k <= a.realisations; ++k) {
+    TraceJob& j = jobs[std::size_t(k)];
+    j.scenario = scenario;
+    j.scenario["bed"]["seed"] = realisation_seed(scenario, k);
+    j.path = a.run.empty() ? "" : a.run + ".realisation-" + std::to_string(k);
+  }
+  obtain_traces(jobs, a);
+  const std::shared_ptr<MechanicalTrace> trace = jobs[0].trace;
+  const bool reused = jobs[0].reused;
   if (trace->end_time + 0.5 * rec.median_step() < rec.end())
     throw core::InputError("the recording runs to " + std::to_string(rec.end()) +
                                " s but the stored run ends at " + std::to_string(trace->end_time) +
@@ -149,27 +213,18 @@ void run_diagnose(const DiagnoseArgs& a) {
       }
     }
   }
-  // The bed-realisation ensemble: the same scenario on other packing seeds, one more
-  // mechanical run each (stored beside --run as RUN.realisation-K).
   std::vector<Series> realisations;
   double realisation_cpu_s = 0.0;
   int realisations_reused = 0;
-  for (int k = 1; k <= a.realisations; ++k) {
-    core::Json sk = scenario;
-    sk["bed"]["seed"] = realisation_seed(scenario, k);
-    std::cerr << "icedrill diagnose: bed realisation " << k << " of " << a.realisations << " (seed "
-              << sk["bed"]["seed"].get<std::uint64_t>() << ")\n";
-    bool rk = false;
-    const auto tk = obtain_trace(
-        sk, a.scenario, a.run.empty() ? "" : a.run + ".realisation-" + std::to_string(k), a, rk);
-    if (tk->end_time + 0.5 * rec.median_step() < rec.end())
+  for (std::size_t k = 1; k < jobs.size(); ++k) {
+    const TraceJob& j = jobs[k];
+    if (j.trace->end_time + 0.5 * rec.median_step() < rec.end())
       throw core::InputError("the stored realisation " + std::to_string(k) + " ends at " +
-                                 std::to_string(tk->end_time) + " s",
-                             a.run + ".realisation-" + std::to_string(k),
-                             "delete it and let icedrill diagnose --run write it again");
-    realisations_reused += rk ? 1 : 0;
-    realisation_cpu_s += rk ? 0.0 : tk->mechanical_cpu_s;
-    EngineSimulator simk(sk, a.scenario, tk);
+                                 std::to_string(j.trace->end_time) + " s",
+                             j.path, "delete it and let icedrill diagnose --run write it again");
+    realisations_reused += j.reused ? 1 : 0;
+    realisation_cpu_s += j.reused ? 0.0 : j.trace->mechanical_cpu_s;
+    EngineSimulator simk(j.scenario, a.scenario, j.trace);
     realisations.push_back(simk.run({}));
   }
   const Attribution att = attribute(rec, sim, candidates, {}, realisations);

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "icedrill/core/json_io.h"
 #include "support/cli.h"
 
 namespace {
@@ -84,6 +85,61 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
   // A bed-realisation spread needs at least three beds: the scenario's and two others.
   expect_bad_input(setup("diag-real", series(0.0)), "--realisations 1", "--realisations 1");
   expect_bad_input(setup("diag-real-neg", series(0.0)), "--realisations -2", "--realisations -2");
+}
+
+// A tiny drilling run (≈ 100 spheres, 0.02 s) diagnosed with a bed-realisation ensemble of two
+// other seeds: the runs are stored beside --run and reused, and running them on two workers
+// gives the same diagnosis as running them one after the other.
+TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
+  const auto dir = temp_dir("diag-real-engine");
+  const std::string cache = (dir / "cache").string();
+  write(dir / "tiny.json", R"({
+    "schema_version": 1,
+    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3, "cache_dir": ")" +
+                               cache + R"(",
+            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
+            "settle": {"max_time_s": 0.5}},
+    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 20,
+                           "initial_temperature_c": -180},
+                  "drill": {"thermal_conductivity": 50, "specific_heat": 20,
+                            "initial_temperature_c": 20}},
+    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
+              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
+    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
+                 "phases": [{"type": "drill", "duration_s": 0.02}]},
+    "heat": {"thermal_dt_s": 0.0005, "probe_interval_s": 0.0005},
+    "output": {"series_interval_s": 0.001, "snapshot_interval_s": 0}
+  })");
+  std::string rec = "time_s,bit_c\n";
+  for (int i = 1; i <= 40; ++i)
+    rec += std::to_string(0.0005 * i) + "," + std::to_string(19.0 - 0.01 * (i % 3)) + "\n";
+  write(dir / "rec.csv", rec);
+  auto diagnose = [&](const std::string& out, int threads) {
+    const auto r =
+        run_cli("diagnose --recording '" + (dir / "rec.csv").string() + "' --scenario '" +
+                (dir / "tiny.json").string() + "' --run '" + (dir / "tiny.trace").string() +
+                "' --realisations 2 --candidates " + "convection,sensor_lag --threads " +
+                std::to_string(threads) + " -o '" + (dir / out).string() + "' --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return icedrill::core::parse_json(r.out);
+  };
+  const auto first = diagnose("one", 2);
+  EXPECT_EQ(first["bed_realisations"]["members"].get<int>(), 3);
+  EXPECT_EQ(first["engine"]["realisations"].get<int>(), 2);
+  EXPECT_EQ(first["engine"]["realisations_reused"].get<int>(), 0);
+  for (const char* f : {"tiny.trace", "tiny.trace.realisation-1", "tiny.trace.realisation-2"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  EXPECT_GT(first["bed_realisations"]["spread_sd_c"]["bit"].get<double>(), 0.0);
+  // Stored runs reused; the traces made on two workers equal those made on one.
+  const auto again = diagnose("two", 1);
+  EXPECT_EQ(again["engine"]["realisations_reused"].get<int>(), 2);
+  EXPECT_TRUE(again["engine"]["trace_reused"].get<bool>());
+  for (const char* f : {"tiny.trace.realisation-1", "tiny.trace.realisation-2"})
+    std::filesystem::remove(dir / f);
+  const auto serial = diagnose("three", 1);
+  EXPECT_EQ(serial["engine"]["realisations_reused"].get<int>(), 0);
+  EXPECT_EQ(serial["bed_realisations"], first["bed_realisations"]);
+  EXPECT_EQ(serial["baseline"], first["baseline"]);
 }
 
 TEST(DiagnoseCli, HelpHasExamples) {
