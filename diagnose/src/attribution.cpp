@@ -841,10 +841,25 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   for (const auto& sl : out.after.sensors) {
     for (const auto& w : sl.windows) leftover = std::max(leftover, std::abs(w.mean_c));
   }
-  if (out.after.significant() && leftover > options.leftover_fraction_max * peak_before) {
+  // The mismatch the leftover is measured against: the located peak, or what the winner's
+  // model changes against the baseline's, whichever is larger. With a bed-realisation
+  // ensemble the baseline's realisation term can absorb a smooth effect so that nothing is
+  // located before the refit, while the winner still explains a clear effect.
+  double explained = 0.0;
+  {
+    const Prediction fit = with_offsets(best->fitted, best->stats);
+    const Prediction base = with_offsets(out.baseline_prediction, out.baseline);
+    for (const auto& [name, v] : fit) {
+      const auto& b = base.at(name);
+      for (std::size_t i = 0; i < v.size(); ++i)
+        explained = std::max(explained, std::abs(v[i] - b[i]));
+    }
+  }
+  const double mismatch = std::max(peak_before, explained);
+  if (out.after.significant() && leftover > options.leftover_fraction_max * mismatch) {
     problems.push_back("significant windows remain after the refit (largest mean " +
-                       std::to_string(leftover) + " K against a located peak of " +
-                       std::to_string(peak_before) + " K)");
+                       std::to_string(leftover) + " K against a mismatch of " +
+                       std::to_string(mismatch) + " K)");
   }
   for (const auto& sl : out.after.sensors) {
     const double sd = std::sqrt(sl.noise.variance);
