@@ -7,6 +7,7 @@
 
 #include "icedrill/core/json_io.h"
 #include "support/cli.h"
+#include "support/tiny_drilling.h"
 
 namespace {
 
@@ -93,23 +94,12 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
 TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   const auto dir = temp_dir("diag-real-engine");
   const std::string cache = (dir / "cache").string();
-  write(dir / "tiny.json", R"({
-    "schema_version": 1,
-    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3, "cache_dir": ")" +
-                               cache + R"(",
-            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
-            "settle": {"max_time_s": 0.5}},
-    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 20,
-                           "initial_temperature_c": -180},
-                  "drill": {"thermal_conductivity": 50, "specific_heat": 20,
-                            "initial_temperature_c": 20}},
-    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
-              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
-    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
-                 "phases": [{"type": "drill", "duration_s": 0.02}]},
-    "heat": {"thermal_dt_s": 0.0005, "probe_interval_s": 0.0005},
-    "output": {"series_interval_s": 0.001, "snapshot_interval_s": 0}
-  })");
+  icedrill::core::Json doc = icedrill::testing::tiny_drilling_doc(cache);
+  doc["heat"] =
+      icedrill::core::Json::parse(R"({"thermal_dt_s": 0.0005, "probe_interval_s": 0.0005})");
+  doc["output"] =
+      icedrill::core::Json::parse(R"({"series_interval_s": 0.001, "snapshot_interval_s": 0})");
+  write(dir / "tiny.json", doc.dump());
   std::string rec = "time_s,bit_c\n";
   for (int i = 1; i <= 40; ++i)
     rec += std::to_string(0.0005 * i) + "," + std::to_string(19.0 - 0.01 * (i % 3)) + "\n";

@@ -9,6 +9,7 @@
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
 #include "support/cli.h"
+#include "support/tiny_drilling.h"
 
 namespace icedrill::engine {
 namespace {
@@ -17,26 +18,13 @@ namespace {
 // large drill–particle temperature difference, so that temperatures move by kelvins. The
 // sample region is widened to the bed around and below the bit.
 core::Json hot_doc(const std::string& cache) {
-  core::Json d = core::Json::parse(R"({
-    "schema_version": 1,
-    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
-            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
-            "settle": {"max_time_s": 0.5}},
-    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 20,
-                           "initial_temperature_c": -180},
-                  "drill": {"thermal_conductivity": 50, "specific_heat": 20,
-                            "initial_temperature_c": 20}},
-    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
-              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
-    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
-                 "phases": [{"type": "drill", "duration_s": 0.02}]},
-    "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
-             "contact_conduction": {"area_correction": false},
-             "drill_conduction": {"area_correction": false},
-             "sample": {"offset_mm": -10, "height_mm": 20, "diameter_mm": 16}},
-    "output": {"series_interval_s": 0.001}
-  })");
-  d["bed"]["cache_dir"] = cache;
+  core::Json d = icedrill::testing::tiny_drilling_doc(cache);
+  d["heat"] = core::Json::parse(R"({
+    "terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
+    "contact_conduction": {"area_correction": false},
+    "drill_conduction": {"area_correction": false},
+    "sample": {"offset_mm": -10, "height_mm": 20, "diameter_mm": 16}})");
+  d["output"] = core::Json::parse(R"({"series_interval_s": 0.001})");
   return d;
 }
 
