@@ -116,6 +116,18 @@ void Dem::init_grid() {
     double rmax = 0.0;
     for (double r : p_.radius) rmax = std::max(rmax, r);
     grid_ = MeshGrid(d_.mesh, std::max(2.0 * rmax, 0.001), rmax * 1.0001);
+    tri_plane_.assign(4 * d_.mesh.triangles.size(), 0.0);
+    for (std::size_t k = 0; k < d_.mesh.triangles.size(); ++k) {
+      const Triangle& t = d_.mesh.triangles[k];
+      const Vec3 n = cross(t.b - t.a, t.c - t.a);
+      const double l = norm(n);
+      if (!(l > 0.0)) continue;
+      const Vec3 u = (1.0 / l) * n;
+      tri_plane_[4 * k] = u.x;
+      tri_plane_[4 * k + 1] = u.y;
+      tri_plane_[4 * k + 2] = u.z;
+      tri_plane_[4 * k + 3] = dot(u, t.a);
+    }
   }
 }
 
@@ -679,6 +691,12 @@ void Dem::body_forces() {
       Feature f;
     };
     Hit hits[16];
+    // Closest points of the candidate triangles that pass the plane test, in candidate order.
+    struct Near {
+      std::int32_t tri;
+      ClosestPoint cp;
+    };
+    std::vector<Near> near;
     const std::size_t k0 = nc * t / T, k1 = nc * (t + 1) / T;
     for (std::size_t k = k0; k < k1; ++k) {
       const auto i = static_cast<std::size_t>(near_drill_or_wall[k]);
@@ -743,13 +761,24 @@ void Dem::body_forces() {
           const Vec3 pl{ca * px - sa * py, sa * px + ca * py, lz};
           std::int32_t cnt = 0;
           const std::int32_t* cand = grid_.candidates(pl, cnt);
+          // A triangle whose plane is farther than the radius cannot be touched: one dot
+          // product instead of the closest point (the margin keeps the test strictly on the
+          // safe side of rounding, so the accepted contacts are exactly those without it).
+          near.clear();
+          const double reject2 = ri * ri * (1.0 + 1e-9);
+          for (std::int32_t c = 0; c < cnt; ++c) {
+            const double* pn = &tri_plane_[4 * static_cast<std::size_t>(cand[c])];
+            const double sd = pn[0] * pl.x + pn[1] * pl.y + pn[2] * pl.z - pn[3];
+            if (sd * sd > reject2) continue;
+            near.push_back(
+                {cand[c], closest_point(d_.mesh.triangles[static_cast<std::size_t>(cand[c])], pl)});
+          }
           // Faces first, then edges and vertices that are not part of an accepted face
           // (a sphere over a face also "touches" the neighbours' shared edge) and not the
           // same point as an accepted contact (an edge shared by two triangles).
           for (int pass = 0; pass < 2; ++pass)
-            for (std::int32_t c = 0; c < cnt; ++c) {
-              const Triangle& tr = d_.mesh.triangles[static_cast<std::size_t>(cand[c])];
-              const ClosestPoint cp = closest_point(tr, pl);
+            for (const Near& nr : near) {
+              const ClosestPoint& cp = nr.cp;
               if ((cp.feature == Feature::kFace) != (pass == 0)) continue;
               const Vec3 dv = pl - cp.point;
               const double d2 = dot(dv, dv);
@@ -764,7 +793,7 @@ void Dem::body_forces() {
                 }
               }
               if (dup || nh >= kMeshSlots) continue;
-              hits[nh++] = {cand[c], cp.point, std::sqrt(d2), cp.feature};
+              hits[nh++] = {nr.tri, cp.point, std::sqrt(d2), cp.feature};
             }
         }
       }

@@ -142,6 +142,9 @@ class Dem {
   ContainerSettings c_;
   DrillSettings d_;
   MeshGrid grid_;
+  // Per drill triangle (body frame): unit normal and offset, n·x − offset = signed distance
+  // of x from the triangle's plane; a zero normal (degenerate triangle) never rejects.
+  std::vector<double> tri_plane_;  // 4 per triangle
   std::int64_t step_ = 0, rebuilds_ = 0;
   // Particles [0, na_) are free; frozen ones are kept at the end by reorder() (na_ = size
   // when they are not, e.g. none is frozen).
