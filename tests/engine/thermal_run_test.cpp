@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "icedrill/core/error.h"
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
 #include "support/cli.h"
@@ -93,6 +94,37 @@ TEST(ThermalRun, LanesEqualSeparateRuns) {
   EXPECT_EQ(lane(ab, 1)["name"], "kp_low");
   // The drive work is the mechanics' own, the same for every lane.
   EXPECT_NEAR(lane(ab, 0)["drive_work_j"].get<double>(), ab.work, 1e-6 * ab.work);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace icedrill::engine
+
+namespace icedrill::engine {
+namespace {
+
+// A checkpoint carries the mechanics only: restarting a heat run from one is refused (it
+// would go on from the initial temperatures), and the same checkpoint restarts the mechanics
+// once the heat section is gone.
+TEST(ThermalRun, RestartOfAHeatRunIsRefused) {
+  const auto dir = icedrill::testing::temp_dir("heat-restart");
+  core::Json doc = hot_doc((dir / "cache").string());
+  RunOptions first;
+  first.output = (dir / "a.h5").string();
+  first.checkpoint_at = 0.01;
+  first.checkpoint_path = (dir / "mid.ckpt").string();
+  run_simulation(parse_scenario(doc, "hot.json"), first);
+  ASSERT_TRUE(std::filesystem::exists(dir / "mid.ckpt"));
+  RunOptions again;
+  again.output = (dir / "b.h5").string();
+  again.restart = first.checkpoint_path;
+  try {
+    run_simulation(parse_scenario(doc, "hot.json"), again);
+    ADD_FAILURE() << "a heat run was restarted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("mechanics only"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.h5"));
   std::filesystem::remove_all(dir);
 }
 

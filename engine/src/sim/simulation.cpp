@@ -222,6 +222,12 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
 
   Recorder rec;
+  // A checkpoint holds the mechanics only (particles, contacts, drill, series): a heat run
+  // restarted from one would carry on from the initial temperatures, silently wrong.
+  if (!opt.restart.empty() && heat_on)
+    throw core::InputError("--restart '" + opt.restart + "' of a scenario with heat on", sc.source,
+                           "checkpoints carry the mechanics only: run a heat scenario from "
+                           "t = 0, or remove its heat section to continue the mechanics");
   if (!opt.restart.empty()) load_checkpoint(opt.restart, sc, dem, rec, bed_top);
   ThermalCoupling* hc = nullptr;
 #ifdef ICEDRILL_HAVE_HEAT_MODEL
