@@ -226,6 +226,20 @@ void run_diagnose(const DiagnoseArgs& a) {
     realisation_cpu_s += j.reused ? 0.0 : j.trace->mechanical_cpu_s;
     EngineSimulator simk(j.scenario, a.scenario, j.trace);
     realisations.push_back(simk.run({}));
+    // As for the primary bed: every recorded sensor needs a value on every recording time
+    // (another packing can leave the sample region empty for longer).
+    for (const auto& [sensor, values] : on_recording_times(realisations.back(), rec, j.path)) {
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        if (!std::isfinite(values[i]))
+          throw core::InputError("bed realisation " + std::to_string(k) + " (seed " +
+                                     std::to_string(realisation_seed(scenario, int(k))) +
+                                     ") has no value for sensor '" + sensor +
+                                     "' at t = " + std::to_string(rec.time_s[i]) + " s",
+                                 a.recording,
+                                 "record sensors every bed simulates throughout, or diagnose "
+                                 "without --realisations");
+      }
+    }
   }
   const Attribution att = attribute(rec, sim, candidates, {}, realisations);
   DiagnosisReport report = make_report(rec, att);
