@@ -22,9 +22,12 @@ namespace {
 
 using core::Json;
 
-double cpu_now() {
+// CPU time of the process, or of the calling thread only (a one-thread mechanical run may
+// share the process with other runs going on side by side: the process clock would count
+// theirs too).
+double cpu_now(bool this_thread = false) {
   timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  clock_gettime(this_thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
@@ -294,7 +297,8 @@ MechanicalTrace record_trace(const core::Json& scenario, const std::string& sour
   if (options.window < 1)
     throw core::InputError("trace window " + std::to_string(options.window), source,
                            "merge at least 1 thermal step per replay step");
-  const double cpu0 = cpu_now();
+  const bool one_thread = options.threads == 1;
+  const double cpu0 = cpu_now(one_thread);
   const Scenario sc = parse_scenario(scenario, source);
   const PreparedBed bed = prepare_bed(sc, options.threads, false);
   const double bed_top = bed.top_z;
@@ -398,7 +402,7 @@ MechanicalTrace record_trace(const core::Json& scenario, const std::string& sour
     trace.steps.push_back(merger.close(view_of(dem), dem.drill_view(), dem.particles().id));
   trace.end_time = dem.time();
   if (hc) hc->finish(dem.time());
-  trace.mechanical_cpu_s = cpu_now() - cpu0;
+  trace.mechanical_cpu_s = cpu_now(one_thread) - cpu0;
   return trace;
 }
 
