@@ -14,6 +14,7 @@
 #include <fstream>
 #include <thread>
 
+#include "campaign_cli_inputs.h"
 #include "icedrill/core/csv.h"
 #include "icedrill/core/json_io.h"
 #include "icedrill/core/rng.h"
@@ -26,48 +27,16 @@ using icedrill::testing::run_cli;
 
 namespace {
 
-core::Json tiny_scenario(const fs::path& cache) {
-  core::Json d = core::Json::parse(R"({
-    "schema_version": 1,
-    "bed": {"bucket_diameter_mm": 16, "depth_mm": 6, "seed": 3,
-            "zones": [{"outer_radius_mm": 8, "radius_min_mm": 0.9, "radius_max_mm": 1.1}],
-            "settle": {"max_time_s": 0.5}},
-    "materials": {"soil": {"thermal_conductivity": 100, "specific_heat": 5,
-                           "initial_temperature_c": -180},
-                  "drill": {"thermal_conductivity": 50, "specific_heat": 5,
-                            "initial_temperature_c": 20}},
-    "drill": {"outer_diameter_mm": 8, "shaft_diameter_mm": 4, "pitch_mm": 4, "length_mm": 20,
-              "bit_height_mm": 2, "elements": 4, "segments_per_turn": 18},
-    "protocol": {"rpm": 300, "feed_mm_per_min": 3000,
-                 "phases": [{"type": "drill", "duration_s": 0.02}]},
-    "heat": {"terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial"],
-             "probe_interval_s": 0.001},
-    "output": {"series_interval_s": 0.001, "snapshot_interval_s": 0}
-  })");
-  d["bed"]["cache_dir"] = cache.string();
-  return d;
-}
-
-const char* kMap = R"({"schema_version": 1,
-  "bindings": {"Kp": "materials.soil.thermal_conductivity",
-               "Cg": "materials.drill.specific_heat", "rpm": "protocol.rpm"},
-  "times_s": [0.01, 0.02]})";
-
-// Two rpm levels (two mechanical runs), two thermal settings each.
-const char* kDesign =
-    "std_order,run_order,block,point_type,Kp,Cg,rpm\n"
-    "1,1,1,factorial,50,3,200\n"
-    "2,2,1,factorial,150,8,200\n"
-    "3,3,1,factorial,50,8,400\n"
-    "4,4,1,factorial,150,3,400\n"
-    "5,5,1,center,100,5,300\n";
+using icedrill::testing::campaign_tiny_scenario;
+const char* const kMap = icedrill::testing::kCampaignMap;
+const char* const kDesign = icedrill::testing::kCampaignDesign;
 
 struct Case {
   fs::path dir;
   Case(const std::string& name, const std::string& design = kDesign,
        const std::string& map = kMap) {
     dir = itest::temp_dir("campaign-cli-" + name);
-    std::ofstream(dir / "scenario.json") << tiny_scenario(dir / "cache").dump(2);
+    std::ofstream(dir / "scenario.json") << campaign_tiny_scenario(dir / "cache").dump(2);
     std::ofstream(dir / "map.json") << map;
     std::ofstream(dir / "design.csv") << design;
   }

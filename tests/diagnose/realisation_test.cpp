@@ -7,6 +7,7 @@
 // such a gap is still named.
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -25,6 +26,14 @@ using testing::make_recording;
 // Lumped-model parameters of a bed conducting `scale` times the nominal bed.
 ParameterSet bed(double scale) {
   return {{"heat.contact_conduction.real_shear_modulus", 3e9 / (scale * scale * scale)}};
+}
+
+// A heat term switched on with one parameter set.
+SimSettings with_term(const std::string& term, const std::string& path, double value) {
+  SimSettings s;
+  s.enable_terms = {term};
+  s.values[path] = value;
+  return s;
 }
 
 // The baseline on four other beds (the primary, scale 1, is the simulator itself): sample
@@ -68,10 +77,8 @@ TEST(BedRealisation, AGapThePackingExplainsIsNoFalseAlarm) {
 }
 
 TEST(BedRealisation, AHeatTermBeyondThePackingIsStillNamed) {
-  SimSettings hidden;
-  hidden.enable_terms = {"convection"};
-  hidden.values["heat.convection.coefficient"] = 10.0;
-  const Recording rec = recording_on_bed(0.92, hidden, 32);
+  const Recording rec =
+      recording_on_bed(0.92, with_term("convection", "heat.convection.coefficient", 10.0), 32);
   LumpedSimulator sim;
   const Attribution a = attribute(rec, sim, default_candidate_library(), {}, ensemble());
   ASSERT_EQ(a.verdict, "missing_physics") << a.reason;
@@ -91,10 +98,8 @@ TEST(BedRealisation, AHeatTermBeyondThePackingIsStillNamed) {
 TEST(BedRealisation, IdenticalMembersChangeNothing) {
   // An ensemble whose members all equal the primary has no spread: every random effect is
   // zero and the likelihood is the plain one plus ln det(I) = 0.
-  SimSettings hidden;
-  hidden.enable_terms = {"sensor_lag"};
-  hidden.values["heat.sensor_lag.time_constant_s"] = 8.0;
-  const Recording rec = recording_on_bed(1.0, hidden, 33);
+  const Recording rec =
+      recording_on_bed(1.0, with_term("sensor_lag", "heat.sensor_lag.time_constant_s", 8.0), 33);
   LumpedSimulator sim;
   const Attribution plain = attribute(rec, sim, default_candidate_library());
   const Series same = LumpedSimulator().run({});
