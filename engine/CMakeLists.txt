@@ -17,6 +17,11 @@ if(NOT _type STREQUAL "INTERFACE_LIBRARY")
   # The contact loop calls sqrt many times per contact; without errno semantics it is one
   # instruction (no library fallback branch). The engine never reads errno.
   target_compile_options(icedrill_engine PRIVATE -fno-math-errno)
+  # The batched contact law has clones for wider vector units (pair_batch.cpp); without
+  # contracting a*b+c into fused multiply-adds every clone rounds exactly as the portable one,
+  # so a run gives the same numbers on any x86-64 CPU.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/sim/pair_batch.cpp
+                              PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 # MPI is optional: with it, `icedrill campaign` under mpirun spreads its mechanical runs over
 # the ranks (engine/src/campaign/distributed.cpp); without it, the same code refuses to run as

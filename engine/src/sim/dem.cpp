@@ -11,6 +11,7 @@
 
 #include "icedrill/core/error.h"
 #include "icedrill/engine/contact_law.h"
+#include "pair_batch.h"
 
 namespace icedrill::engine {
 
@@ -564,16 +565,71 @@ void Dem::pair_forces() {
             : static_cast<std::size_t>(std::upper_bound(start, start + n + 1, e1) - start - 1);
     std::int64_t contacts = 0;
     double dissipated = 0.0;
-    ContactForce cf;
+    // One batch per thread, reused across steps (thread-local storage: about 25 kB).
+    static thread_local detail::PairBatch b;
+    int m = 0;
+    // The force and torque on particle `cur` summed over its contacts so far; added to the
+    // buffer when the next particle's contacts begin. Particle i's buffer row receives its
+    // partners' shares (as j, from particles before i) first and its own sum last, as if
+    // each particle's contacts were evaluated one after the other.
+    std::size_t cur = n;
+    double acc[6] = {0, 0, 0, 0, 0, 0};
+    auto commit = [&] {
+      if (cur == n) return;
+      double* fi = f + 6 * cur;
+      for (int d = 0; d < 6; ++d) fi[d] += acc[d];
+      for (double& v : acc) v = 0.0;
+    };
+    // Evaluates the batched contacts and scatters forces, torques, histories and heat sums,
+    // contact by contact in list order (a fixed order for a fixed thread count).
+    auto flush = [&] {
+      detail::pair_batch_forces(b, m, pc, dt, kHeat);
+      for (int c = 0; c < m; ++c) {
+        const std::size_t k = static_cast<std::size_t>(b.k[c]);
+        const std::size_t i = static_cast<std::size_t>(b.i[c]);
+        const std::size_t j = static_cast<std::size_t>(b.j[c]);
+        double* sh = shear + 3 * k;
+        sh[0] = b.sx[c];
+        sh[1] = b.sy[c];
+        sh[2] = b.sz[c];
+        if (i != cur) {
+          commit();
+          cur = i;
+        }
+        acc[0] += b.fx[c];
+        acc[1] += b.fy[c];
+        acc[2] += b.fz[c];
+        acc[3] += b.tix[c];
+        acc[4] += b.tiy[c];
+        acc[5] += b.tiz[c];
+        if (j < na) {
+          double* fj = f + 6 * j;
+          fj[0] -= b.fx[c];
+          fj[1] -= b.fy[c];
+          fj[2] -= b.fz[c];
+          fj[3] += b.tjx[c];
+          fj[4] += b.tjy[c];
+          fj[5] += b.tjz[c];
+        }
+        if constexpr (kHeat) {
+          double* hk = heat + 5 * k;
+          hk[0] += b.a[c] * dt;
+          hk[1] += b.p_slide[c] * dt;
+          hk[2] += b.p_ndamp[c] * dt;
+          hk[3] += b.p_tdamp[c] * dt;
+          hk[4] += b.p_roll[c] * dt;
+          dissipated += b.p_slide[c] + b.p_ndamp[c] + b.p_tdamp[c] + b.p_roll[c];
+        }
+      }
+      contacts += m;
+      m = 0;
+    };
     for (std::size_t i = i0; i < i1; ++i) {
       const std::int32_t kb = start[i], ke = start[i + 1];
       if (kb == ke) continue;
       const double* pi = pos + 4 * i;
       const double* vi = vel + 6 * i;
       const double xi = pi[0], yi = pi[1], zi = pi[2], ri = pi[3];
-      const double vxi = vi[0], vyi = vi[1], vzi = vi[2];
-      const double wxi = vi[3], wyi = vi[4], wzi = vi[5];
-      double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
       for (std::int32_t k = kb; k < ke; ++k) {
         const std::size_t j = static_cast<std::size_t>(nbj[k]);
         const double* pj = pos + 4 * j;
@@ -581,63 +637,46 @@ void Dem::pair_forces() {
         const double rj = pj[3];
         const double rs = ri + rj;
         const double r2 = dx * dx + dy * dy + dz * dz;
-        double* sh = shear + 3 * std::size_t(k);
         if (r2 >= rs * rs) {
+          double* sh = shear + 3 * std::size_t(k);
           if (sh[0] != 0.0 || sh[1] != 0.0 || sh[2] != 0.0) sh[0] = sh[1] = sh[2] = 0.0;
           continue;
         }
         const double* vj = vel + 6 * j;
-        const double dist = std::sqrt(r2);
-        const double inv = 1.0 / dist;
-        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double r_eff = reff[k], sm = sqm[k];
-        const double cwx = ri * wxi + rj * vj[3], cwy = ri * wyi + rj * vj[4],
-                     cwz = ri * wzi + rj * vj[5];
-        const double vrx = vxi - vj[0] - (cwy * nz - cwz * ny);
-        const double vry = vyi - vj[1] - (cwz * nx - cwx * nz);
-        const double vrz = vzi - vj[2] - (cwx * ny - cwy * nx);
-        hertz_mindlin<kHeat>(
-            pc, nx, ny, nz, rs - dist, r_eff, sm, vrx, vry, vrz, wxi - vj[3], wyi - vj[4],
-            wzi - vj[5], dt, sh, cf,
-            kHeat ? Mobility{imass[i] + imass[j],
-                             imass[i] + imass[j] + ri * ri * iinv[i] + rj * rj * iinv[j],
-                             iinv[i] + iinv[j]}
-                  : Mobility{});
-        fxi += cf.fx;
-        fyi += cf.fy;
-        fzi += cf.fz;
-        txi += -ri * cf.cx + cf.mx;
-        tyi += -ri * cf.cy + cf.my;
-        tzi += -ri * cf.cz + cf.mz;
-        if (j < na) {
-          double* fj = f + 6 * j;
-          fj[0] -= cf.fx;
-          fj[1] -= cf.fy;
-          fj[2] -= cf.fz;
-          fj[3] += -rj * cf.cx - cf.mx;
-          fj[4] += -rj * cf.cy - cf.my;
-          fj[5] += -rj * cf.cz - cf.mz;
-        }
-        ++contacts;
+        const double* sh = shear + 3 * std::size_t(k);
+        b.k[m] = k;
+        b.i[m] = static_cast<std::int32_t>(i);
+        b.j[m] = static_cast<std::int32_t>(j);
+        b.dx[m] = dx;
+        b.dy[m] = dy;
+        b.dz[m] = dz;
+        b.r2[m] = r2;
+        b.ri[m] = ri;
+        b.rj[m] = rj;
+        b.dvx[m] = vi[0] - vj[0];
+        b.dvy[m] = vi[1] - vj[1];
+        b.dvz[m] = vi[2] - vj[2];
+        b.wxi[m] = vi[3];
+        b.wyi[m] = vi[4];
+        b.wzi[m] = vi[5];
+        b.wxj[m] = vj[3];
+        b.wyj[m] = vj[4];
+        b.wzj[m] = vj[5];
+        b.reff[m] = reff[k];
+        b.sqm[m] = sqm[k];
+        b.sx[m] = sh[0];
+        b.sy[m] = sh[1];
+        b.sz[m] = sh[2];
         if constexpr (kHeat) {
-          double* h = heat + 5 * std::size_t(k);
-          h[0] += cf.a * dt;
-          h[1] += cf.power.sliding * dt;
-          h[2] += cf.power.normal_damping * dt;
-          h[3] += cf.power.tangential_damping * dt;
-          h[4] += cf.power.rolling * dt;
-          dissipated += cf.power.sliding + cf.power.normal_damping + cf.power.tangential_damping +
-                        cf.power.rolling;
+          b.mob_n[m] = imass[i] + imass[j];
+          b.mob_t[m] = imass[i] + imass[j] + ri * ri * iinv[i] + rj * rj * iinv[j];
+          b.mob_r[m] = iinv[i] + iinv[j];
         }
+        if (++m == detail::kPairBatch) flush();
       }
-      double* fi = f + 6 * i;
-      fi[0] += fxi;
-      fi[1] += fyi;
-      fi[2] += fzi;
-      fi[3] += txi;
-      fi[4] += tyi;
-      fi[5] += tzi;
     }
+    if (m > 0) flush();
+    commit();
     tsum_[static_cast<std::size_t>(t)].pair_contacts = contacts;
     tsum_[static_cast<std::size_t>(t)].dissipated_power = dissipated;
 #pragma omp barrier
@@ -646,13 +685,13 @@ void Dem::pair_forces() {
     for (std::size_t q = q0; q < q1; ++q) {
       double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
       for (int u = 0; u < T; ++u) {
-        const double* b = tbuf_.data() + (std::size_t(u) * n + q) * 6;
-        a0 += b[0];
-        a1 += b[1];
-        a2 += b[2];
-        a3 += b[3];
-        a4 += b[4];
-        a5 += b[5];
+        const double* buf = tbuf_.data() + (std::size_t(u) * n + q) * 6;
+        a0 += buf[0];
+        a1 += buf[1];
+        a2 += buf[2];
+        a3 += buf[3];
+        a4 += buf[4];
+        a5 += buf[5];
       }
       p_.fx[q] = a0;
       p_.fy[q] = a1;
