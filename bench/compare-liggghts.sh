@@ -15,12 +15,15 @@
 # time of the loop (the machine is shared; for a single-threaded run CPU time is the time
 # the core spent on it); wall-clock figures are printed beside them, with the 1 → 2 thread
 # speed-up of icedrill's loop.
-# Usage: bench/compare-liggghts.sh [work-folder]   (ICEDRILL=path/to/icedrill to override)
+# Every run is repeated REPS times (default 1), the codes alternating, and the timings
+# quoted are medians over the repetitions (the checksums are the same in every repetition).
+# Usage: bench/compare-liggghts.sh [work-folder]   (ICEDRILL=path/to/icedrill, REPS=N)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 if [[ ${1:-} == --heat ]]; then shift; exec "$here/compare-liggghts-heat.sh" "$@"; fi
 ICEDRILL=${ICEDRILL:-$here/../build/bin/icedrill}
 LIGGGHTS=${LIGGGHTS:-liggghts}
+REPS=${REPS:-1}
 work=${1:-${TMPDIR:-/tmp}/icedrill-compare-liggghts}
 mkdir -p "$work"
 cd "$work"
@@ -46,34 +49,49 @@ cpu_of() {  # CPU seconds (user+sys) of a command; its stdout goes to $1
   python3 -c "import sys; u,s=open('cpu.tmp').read().split()[-2:]; print(float(u)+float(s))"
 }
 
-run_case() {  # case-dir scenario input steps [extra liggghts vars...]
-  local dir=$1 scen=$2 input=$3 steps=$4
-  shift 4
+run_case() {  # case-dir scenario input steps rep [extra liggghts vars...]
+  local dir=$1 scen=$2 input=$3 steps=$4 rep=$5
+  shift 5
   ( cd "$dir"
     # LIGGGHTS: loop CPU = CPU(run N) − CPU(run 0) (setup: reading data, mesh, lists).
     c0=$(cpu_of lig0.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps 0 "$@")
     c1=$(cpu_of lig.out "$LIGGGHTS" -in "$input" -echo none -log none -var nsteps "$steps" "$@")
-    echo "$c0 $c1" > lig.cpu )
+    echo "$c0 $c1" > "lig.cpu.$rep"
+    cp lig.out "lig.out.$rep" )
   # icedrill from the work folder, where the bed cache (.icedrill-cache) is.
   "$ICEDRILL" simulate -s "$scen" -o "$dir/run1.h5" --threads 1 --json \
-    --series-csv "$dir/series1.csv" > "$dir/ice1.json"
-  "$ICEDRILL" simulate -s "$scen" -o "$dir/run2.h5" --threads 2 --json > "$dir/ice2.json"
+    --series-csv "$dir/series1.csv" > "$dir/ice1.$rep.json"
+  "$ICEDRILL" simulate -s "$scen" -o "$dir/run2.h5" --threads 2 --json > "$dir/ice2.$rep.json"
 }
 
 steps_a=$(steps_of case_bed.json)
 steps_b=$(steps_of case_drill.json)
 win_b=$((steps_b / 2))
-run_case a case_bed.json in.bed "$steps_a"
-run_case b case_drill.json in.drill "$steps_b" -var nwin "$win_b"
 mkdir -p bf
-"$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run1.h5 --threads 1 --json \
-  --series-csv bf/series1.csv > bf/ice1.json
-"$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run2.h5 --threads 2 --json > bf/ice2.json
+for ((rep = 1; rep <= REPS; ++rep)); do
+  run_case a case_bed.json in.bed "$steps_a" "$rep"
+  run_case b case_drill.json in.drill "$steps_b" "$rep" -var nwin "$win_b"
+  "$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run1.h5 --threads 1 --json \
+    --series-csv bf/series1.csv > "bf/ice1.$rep.json"
+  "$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run2.h5 --threads 2 --json > "bf/ice2.$rep.json"
+done
 
-python3 - "$steps_a" "$steps_b" "$win_b" <<'PY'
-import csv, json, re, sys
+python3 - "$steps_a" "$steps_b" "$win_b" "$REPS" <<'PY'
+import csv, json, re, statistics, sys
 steps = {"a": int(sys.argv[1]), "b": int(sys.argv[2])}
 win = int(sys.argv[3])
+reps = range(1, int(sys.argv[4]) + 1)
+med = statistics.median
+
+def runs(folder, threads):
+    return [json.load(open(f"{folder}/ice{threads}.{r}.json")) for r in reps]
+
+def timing(folder, key):
+    """Median over the repetitions of a key of the 1-thread runs, and of the 1 -> 2 thread
+    speed-up of the loop's wall time (pairs from the same repetition)."""
+    one, two = runs(folder, 1), runs(folder, 2)
+    return (med(x[key] for x in one),
+            med(a["loop_time_s"] / b["loop_time_s"] for a, b in zip(one, two)))
 
 def block_stats(values):
     """Mean and its standard error from consecutive 1000-step block means."""
@@ -117,11 +135,12 @@ def check(case, name, a, b):
           f"rel.diff={100*rel:.2f}% {'ok' if rel <= 0.05 else 'OUTSIDE 5%'}")
 
 for case in ("b", "a"):
-    ice1 = json.load(open(f"{case}/ice1.json"))
-    ice2 = json.load(open(f"{case}/ice2.json"))
-    out = open(f"{case}/lig.out").read()
-    c0, c1 = map(float, open(f"{case}/lig.cpu").read().split())
-    loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", out).group(1))
+    ice1 = runs(case, 1)[0]
+    out = open(f"{case}/lig.out.1").read()
+    cpus = [list(map(float, open(f"{case}/lig.cpu.{r}").read().split())) for r in reps]
+    lig_cpu = med(c1 - c0 for c0, c1 in cpus)
+    loop = med(float(re.search(r"Loop time of ([0-9.eE+-]+)", open(f"{case}/lig.out.{r}").read())
+                     .group(1)) for r in reps)
     natoms = int(re.search(r"Loop time of .* with (\d+) atoms", out).group(1))
     chk = dict(re.findall(r"(\w+)=([-0-9.eE+]+)", out.split("CHECKSUM", 1)[1].splitlines()[0]))
     n, st = ice1["particles"], ice1["steps"]
@@ -129,8 +148,9 @@ for case in ("b", "a"):
     check(case, "coordination", ice1["mean_coordination"], float(chk["coordination"]))
     check(case, "kinetic_energy_J", ice1["kinetic_energy_j"], float(chk["ke_total"]))
     ps = n * st
-    lig_cpu = c1 - c0
-    ice_cpu = ice1["loop_cpu_time_s"]
+    ice_cpu, speedup = timing(case, "loop_cpu_time_s")
+    ice_wall, _ = timing(case, "loop_time_s")
+    ice_wall2 = med(x["loop_time_s"] for x in runs(case, 2))
     label = ""
     if case == "b":
         tq, tq_se = window_torque("b", ice1["timestep_s"])
@@ -141,20 +161,20 @@ for case in ("b", "a"):
         print(f"case (b) torque spread: icedrill {tq:.4g} +- {tq_se:.2g} (s.e. of 1000-step "
               f"blocks), liggghts {lig_tq:.4g} +- {lig_se:.2g} (from its 1000-step samples); "
               f"difference {abs(tq - lig_tq) / comb:.2f} combined s.e.")
-        fr1 = json.load(open("bf/ice1.json"))
-        fr2 = json.load(open("bf/ice2.json"))
+        fr1 = runs("bf", 1)[0]
+        fr_cpu, fr_speedup = timing("bf", "loop_cpu_time_s")
         tqf, tqf_se = window_torque("bf", fr1["timestep_s"])
         relf = abs(tqf - tq) / abs(tq)
         print(f"case (b) frozen far field: {fr1['frozen_particles']} of {n} particles frozen; "
               f"torque {tqf:.6g} +- {tqf_se:.2g} vs {tq:.6g} unfrozen (rel.diff {100*relf:.2f}%, "
-              f"{'within' if relf <= 0.05 else 'OUTSIDE'} 5%); loop CPU s {fr1['loop_cpu_time_s']:.3f}, "
-              f"2-thread speed-up {fr1['loop_time_s']/fr2['loop_time_s']:.2f}x")
+              f"{'within' if relf <= 0.05 else 'OUTSIDE'} 5%); loop CPU s {fr_cpu:.3f}, "
+              f"2-thread speed-up {fr_speedup:.2f}x")
         if relf <= 0.05:
-            ice_cpu, label = fr1["loop_cpu_time_s"], " (frozen far field)"
-    print(f"case ({case}) {n} particles x {st} steps; loop CPU s: icedrill {ice1['loop_cpu_time_s']:.3f}, "
-          f"liggghts {lig_cpu:.3f}; loop wall s: icedrill {ice1['loop_time_s']:.3f} "
-          f"(2 threads {ice2['loop_time_s']:.3f}, speed-up {ice1['loop_time_s']/ice2['loop_time_s']:.2f}x), "
-          f"liggghts {loop:.3f} (wall ratio {loop/ice1['loop_time_s']:.2f})")
+            ice_cpu, label = fr_cpu, " (frozen far field)"
+    print(f"case ({case}) {n} particles x {st} steps, medians of {len(reps)}; loop CPU s: "
+          f"icedrill {ice_cpu:.3f}, liggghts {lig_cpu:.3f}; loop wall s: icedrill {ice_wall:.3f} "
+          f"(2 threads {ice_wall2:.3f}, speed-up {speedup:.2f}x), "
+          f"liggghts {loop:.3f} (wall ratio {loop/ice_wall:.2f})")
     lines.append(f"icedrill={ps/ice_cpu:.4g} liggghts={ps/lig_cpu:.4g} ratio={lig_cpu/ice_cpu:.3f}")
     if label:
         print(f"case ({case}) speed line below uses the run with the{label}")

@@ -103,28 +103,83 @@ TEST(ThermalRun, LanesEqualSeparateRuns) {
 namespace icedrill::engine {
 namespace {
 
-// A checkpoint carries the mechanics only: restarting a heat run from one is refused (it
-// would go on from the initial temperatures), and the same checkpoint restarts the mechanics
-// once the heat section is gone.
-TEST(ThermalRun, RestartOfAHeatRunIsRefused) {
+// A checkpoint of a heat run carries the heat model's state: a run stopped at a checkpoint
+// and restarted from it ends with every lane's results equal, to the last bit, to the run
+// that went through. Two lanes, with the drill-string leak (a term with its own state: the
+// time its transient began) and the sensor lag on in the second; the checkpoint is asked for
+// inside a thermal step and written at its end. One and two threads.
+TEST(ThermalRun, RestartContinuesBitForBit) {
   const auto dir = icedrill::testing::temp_dir("heat-restart");
   core::Json doc = hot_doc((dir / "cache").string());
+  doc["heat"]["thermal_dt_s"] = 0.0005;
+  doc["heat"]["lanes"] = core::Json::parse(R"([
+    {"name": "paper", "set": {}},
+    {"name": "leaky", "set": {"materials.soil.thermal_conductivity": 5.0,
+     "heat.terms": ["contact_conduction", "drill_conduction", "friction", "drill_axial",
+                    "drill_string", "sensor_lag"]}}])");
+  doc["heat"]["sensor_lag"] = {{"time_constant_s", 0.003}};
+  const Scenario sc = parse_scenario(doc, "hot.json");
+  for (int threads : {1, 2}) {
+    RunOptions whole;
+    whole.threads = threads;
+    whole.output = (dir / "whole.h5").string();
+    const RunSummary a = run_simulation(sc, whole);
+    RunOptions first;
+    first.threads = threads;
+    first.output = (dir / "first.h5").string();
+    first.stop_time = 0.0123;
+    first.checkpoint_at = 0.0101;  // inside a thermal step: written at its end, 0.0105 s
+    first.checkpoint_path = (dir / "mid.ckpt").string();
+    run_simulation(sc, first);
+    ASSERT_TRUE(std::filesystem::exists(dir / "mid.ckpt"));
+    RunOptions rest;
+    rest.threads = threads;
+    rest.output = (dir / "rest.h5").string();
+    rest.restart = first.checkpoint_path;
+    const RunSummary b = run_simulation(sc, rest);
+    ASSERT_TRUE(a.heat && b.heat);
+    EXPECT_LT(b.steps, a.steps);
+    EXPECT_EQ(a.simulated_time, b.simulated_time);
+    EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
+    ASSERT_EQ(a.heat_summary.size(), 2u);
+    // The whole per-lane summary (temperatures, drill elements, peaks, ledger, balance) as
+    // JSON text: equal doubles print equal.
+    EXPECT_EQ(a.heat_summary.dump(), b.heat_summary.dump()) << "threads " << threads;
+    // The lanes did change (the comparison is not of initial values).
+    EXPECT_GT(lane(a, 0)["sample_peak_temperature_c"].get<double>(), -180.0 + 20.0);
+    EXPECT_GT(lane(a, 1)["ledger"].dump().find("drill_string"), 0u);
+    EXPECT_NE(lane(a, 1)["bit_temperature_c"].get<double>(),
+              lane(a, 1)["bit_element_c"].get<double>());
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// A checkpoint cut short is refused with exit code 2 and no output written.
+TEST(ThermalRun, TruncatedHeatCheckpointIsRefused) {
+  const auto dir = icedrill::testing::temp_dir("heat-restart-bad");
+  const Scenario sc = parse_scenario(hot_doc((dir / "cache").string()), "hot.json");
   RunOptions first;
   first.output = (dir / "a.h5").string();
   first.checkpoint_at = 0.01;
   first.checkpoint_path = (dir / "mid.ckpt").string();
-  run_simulation(parse_scenario(doc, "hot.json"), first);
-  ASSERT_TRUE(std::filesystem::exists(dir / "mid.ckpt"));
-  RunOptions again;
-  again.output = (dir / "b.h5").string();
-  again.restart = first.checkpoint_path;
-  try {
-    run_simulation(parse_scenario(doc, "hot.json"), again);
-    ADD_FAILURE() << "a heat run was restarted";
-  } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("mechanics only"), std::string::npos) << e.what();
+  run_simulation(sc, first);
+  const auto size = std::filesystem::file_size(dir / "mid.ckpt");
+  for (std::uintmax_t keep : {size - 40, size / 2}) {
+    std::filesystem::copy_file(dir / "mid.ckpt", dir / "cut.ckpt",
+                               std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::resize_file(dir / "cut.ckpt", keep);
+    RunOptions again;
+    again.output = (dir / "b.h5").string();
+    again.restart = (dir / "cut.ckpt").string();
+    try {
+      run_simulation(sc, again);
+      ADD_FAILURE() << "a truncated checkpoint was accepted";
+    } catch (const core::InputError& e) {
+      EXPECT_EQ(e.exit_code(), 2);
+      EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "b.h5"));
   }
-  EXPECT_FALSE(std::filesystem::exists(dir / "b.h5"));
   std::filesystem::remove_all(dir);
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "../io/binary_io.h"
 #include "heat_config.h"
 #include "heat_series.h"
 #include "heat_term.h"
@@ -340,7 +341,130 @@ class HeatModelImpl final : public HeatModel {
     return f;
   }
 
+  void save(std::ostream& o) const override {
+    using namespace binio;
+    write_pod(o, kHeatStateMagic);
+    write_pod(o, st_.n);
+    write_pod(o, st_.lanes);
+    write_pod(o, st_.elements);
+    write_pod(o, static_cast<std::int32_t>(terms_.size()));
+    write_vec(o, st_.mass);
+    write_vec(o, st_.radius);
+    for (const LaneField* f : fields()) write_field(o, *f);
+    for (const LaneRow* r : {&st_.dry_fraction, &st_.ice_lost, &st_.sensor}) write_row(o, *r);
+    write_vec(o, st_.exposed_area);
+    write_vec(o, st_.drill_exposed_area);
+    write_vec(o, simple_c_);
+    write_vec(o, collected_);
+    write_vec(o, max_split_);
+    write_pod(o, captured_);
+    for (double v : {time_, next_probe_, drive_work_, torque_omega_work_}) write_pod(o, v);
+    write_vec(o, sample_mean_);
+    write_vec(o, sample_min_);
+    write_vec(o, sample_max_);
+    write_pod(o, sample_count_);
+    write_vec(o, series_.time);
+    write_pod(o, static_cast<std::uint64_t>(series_.values.size()));
+    for (const auto& v : series_.values) write_vec(o, v);
+    write_vec(o, series_.drill);
+    write_pod(o, static_cast<std::uint64_t>(ledger_.rows().size()));
+    for (const LaneRow& r : ledger_.rows()) write_row(o, r);
+    for (const auto& t : terms_) t->save_state(o);
+  }
+
+  void load(std::istream& in) override {
+    using namespace binio;
+    if (!began_) throw core::InternalError("heat: load() before begin()");
+    std::uint64_t magic = 0;
+    read_pod(in, magic);
+    if (magic != kHeatStateMagic)
+      throw core::InputError("the checkpoint holds no heat state (written without heat or by "
+                             "an older icedrill)");
+    int n = 0, lanes = 0, elements = 0;
+    std::int32_t terms = 0;
+    read_pod(in, n);
+    read_pod(in, lanes);
+    read_pod(in, elements);
+    read_pod(in, terms);
+    if (n != st_.n || lanes != st_.lanes || elements != st_.elements ||
+        terms != static_cast<std::int32_t>(terms_.size()))
+      throw core::InputError("the checkpoint's heat state has " + std::to_string(n) +
+                             " particles, " + std::to_string(lanes) + " lanes and " +
+                             std::to_string(elements) + " drill elements; this run has " +
+                             std::to_string(st_.n) + ", " + std::to_string(st_.lanes) + " and " +
+                             std::to_string(st_.elements));
+    read_vec(in, st_.mass);
+    read_vec(in, st_.radius);
+    for (LaneField* f : fields()) read_field(in, *f);
+    for (LaneRow* r : {&st_.dry_fraction, &st_.ice_lost, &st_.sensor}) read_row(in, *r);
+    read_vec(in, st_.exposed_area);
+    read_vec(in, st_.drill_exposed_area);
+    read_vec(in, simple_c_);
+    read_vec(in, collected_);
+    read_vec(in, max_split_);
+    read_pod(in, captured_);
+    for (double* v : {&time_, &next_probe_, &drive_work_, &torque_omega_work_}) read_pod(in, *v);
+    read_vec(in, sample_mean_);
+    read_vec(in, sample_min_);
+    read_vec(in, sample_max_);
+    read_pod(in, sample_count_);
+    read_vec(in, series_.time);
+    std::uint64_t cols = 0;
+    read_pod(in, cols);
+    if (cols != series_.values.size())
+      throw core::InputError("the checkpoint's heat series has another set of columns");
+    for (auto& v : series_.values) read_vec(in, v);
+    read_vec(in, series_.drill);
+    std::uint64_t lines = 0;
+    read_pod(in, lines);
+    if (lines != ledger_.rows().size())
+      throw core::InputError("the checkpoint's heat ledger has another set of lines");
+    std::vector<LaneRow> rows(lines);
+    for (LaneRow& r : rows) read_row(in, r);
+    ledger_.set_rows(std::move(rows));
+    for (auto& t : terms_) t->load_state(in);
+  }
+
  private:
+  static constexpr std::uint64_t kHeatStateMagic = 0x6963656874737431ULL;  // "icehtst1"
+
+  // The fields a checkpoint carries (the per-step scratch d_* is not state).
+  std::vector<LaneField*> fields() {
+    return {&st_.energy,       &st_.temperature,       &st_.capacity,
+            &st_.conductivity, &st_.specific_heat,     &st_.ice,
+            &st_.drill_energy, &st_.drill_temperature, &st_.drill_capacity,
+            &st_.drill_conductivity, &st_.drill_specific_heat, &energy0_,
+            &drill_energy0_,   &ice0_,                 &peak_,
+            &t_init_};
+  }
+  std::vector<const LaneField*> fields() const {
+    auto f = const_cast<HeatModelImpl*>(this)->fields();
+    return {f.begin(), f.end()};
+  }
+  static void write_field(std::ostream& o, const LaneField& f) {
+    binio::write_pod(o, static_cast<std::int64_t>(f.rows()));
+    binio::write_pod(o, static_cast<std::int64_t>(f.cols()));
+    o.write(reinterpret_cast<const char*>(f.data()),
+            static_cast<std::streamsize>(f.size() * sizeof(double)));
+  }
+  static void read_field(std::istream& in, LaneField& f) {
+    std::int64_t rows = 0, cols = 0;
+    binio::read_pod(in, rows);
+    binio::read_pod(in, cols);
+    if (rows != f.rows() || cols != f.cols())
+      throw core::InputError("the checkpoint's heat state is corrupt (a field of another shape)");
+    in.read(reinterpret_cast<char*>(f.data()), static_cast<std::streamsize>(f.size() * sizeof(double)));
+    if (!in) throw core::InputError("checkpoint is truncated");
+  }
+  static void write_row(std::ostream& o, const LaneRow& r) {
+    binio::write_vec(o, std::vector<double>(r.data(), r.data() + r.size()));
+  }
+  static void read_row(std::istream& in, LaneRow& r) {
+    std::vector<double> v;
+    binio::read_vec(in, v);
+    r = Eigen::Map<const LaneRow>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+
   void check_input(const ThermalStepInput& in, const ParticleView& particles) const {
     if (!(in.dt > 0.0)) throw core::InternalError("heat: thermal step with dt <= 0");
     if (static_cast<int>(particles.x.size()) != st_.n)

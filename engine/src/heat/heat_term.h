@@ -4,6 +4,7 @@
 // write in heat.terms (one line each).
 #pragma once
 
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -82,6 +83,9 @@ class Ledger {
   Kind kind(int id) const { return kinds_[static_cast<std::size_t>(id)]; }
   const LaneRow& value(int id) const { return values_[static_cast<std::size_t>(id)]; }
   LaneRow total(Kind kind) const;
+  // The cumulative values, line by line (checkpoints).
+  const std::vector<LaneRow>& rows() const { return values_; }
+  void set_rows(std::vector<LaneRow> rows) { values_ = std::move(rows); }
 
  private:
   int lanes_;
@@ -134,6 +138,10 @@ class HeatTerm {
   virtual void end_step(const StepContext& /*ctx*/, ThermalState& /*state*/) {}
   // Whether the model must compute exposed areas for this term.
   virtual bool needs_exposure() const { return false; }
+  // What a term carries from one thermal step to the next, for checkpoints (most terms
+  // carry nothing: their members are settings and per-step scratch).
+  virtual void save_state(std::ostream& /*out*/) const {}
+  virtual void load_state(std::istream& /*in*/) {}
 };
 
 // What a term's factory gets: every lane's settings (with the term's own parameter object

@@ -11,6 +11,7 @@
 
 #include "icedrill/core/error.h"
 #include "icedrill/engine/contact_law.h"
+#include "../io/binary_io.h"
 #include "pair_batch.h"
 
 namespace icedrill::engine {
@@ -35,30 +36,10 @@ std::uint64_t spread3(std::uint64_t v) {
   return v;
 }
 
-template <class T>
-void write_vec(std::ostream& o, const std::vector<T>& v) {
-  const std::uint64_t n = v.size();
-  o.write(reinterpret_cast<const char*>(&n), sizeof n);
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-}
-template <class T>
-void read_vec(std::istream& in, std::vector<T>& v) {
-  std::uint64_t n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n > (1ull << 34)) throw core::InputError("checkpoint is truncated or corrupt");
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-  if (!in) throw core::InputError("checkpoint is truncated");
-}
-template <class T>
-void write_pod(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-void read_pod(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof v);
-  if (!in) throw core::InputError("checkpoint is truncated");
-}
+using binio::read_pod;
+using binio::read_vec;
+using binio::write_pod;
+using binio::write_vec;
 
 // Velocity Verlet's half kick of particle i: v += h (F/m − g ẑ), ω += h T/I.
 inline void half_kick(Particles& p, std::size_t i, double h, double g) {
@@ -1057,8 +1038,12 @@ void Dem::take_thermal(ThermalStepInput& out) {
   heat_steps_ = 0;
 }
 
+// Checkpoint versions: "icedrlc1" (mechanics), "icedrlc2" (plus the frozen contacts the
+// heat side integrates, in their order, so that a restarted heat run sums them alike).
+constexpr std::uint64_t kStateV1 = 0x69636564726c6331ULL, kStateV2 = 0x69636564726c6332ULL;
+
 void Dem::save(std::ostream& o) const {
-  const std::uint64_t magic = 0x69636564726c6331ULL;  // "icedrlc1"
+  const std::uint64_t magic = kStateV2;
   write_pod(o, magic);
   write_pod(o, step_);
   write_pod(o, rebuilds_);
@@ -1080,12 +1065,14 @@ void Dem::save(std::ostream& o) const {
   write_pod(o, StoredTotals{totals_.drill_force_z, totals_.drill_torque, totals_.drill_power,
                             totals_.pair_contacts, totals_.drill_contacts, totals_.wall_contacts,
                             totals_.dissipated_power});
+  write_vec(o, static_pairs_);
+  write_vec(o, static_walls_);
 }
 
 void Dem::load(std::istream& in) {
   std::uint64_t magic = 0;
   read_pod(in, magic);
-  if (magic != 0x69636564726c6331ULL)
+  if (magic != kStateV1 && magic != kStateV2)
     throw core::InputError("not an icedrill checkpoint (bad magic number)");
   read_pod(in, step_);
   read_pod(in, rebuilds_);
@@ -1127,7 +1114,12 @@ void Dem::load(std::istream& in) {
   pos_.resize(4 * p_.size());
   vel_.resize(6 * p_.size());
   find_body_candidates();
-  find_static_contacts();
+  if (magic == kStateV2) {
+    read_vec(in, static_pairs_);
+    read_vec(in, static_walls_);
+  } else {
+    find_static_contacts();
+  }
   tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
 }
 

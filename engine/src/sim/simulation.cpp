@@ -116,8 +116,10 @@ std::string read_string(std::istream& in) {
   return s;
 }
 
+// After the mechanics a checkpoint holds one byte (1: the heat model's state follows as a
+// string, 0: none); one written before heat runs could restart ends with the mechanics.
 void save_checkpoint(const std::string& path, const Scenario& sc, const Dem& dem,
-                     const Recorder& rec, double bed_top) {
+                     const Recorder& rec, double bed_top, const std::string* heat_state) {
   std::ostringstream o;
   o.write(kCkptMagic, sizeof kCkptMagic - 1);
   write_string(o, sc.doc.dump());
@@ -130,11 +132,15 @@ void save_checkpoint(const std::string& path, const Scenario& sc, const Dem& dem
     write_string(o, std::string(reinterpret_cast<const char*>(c.data()), c.size() * 8));
   }
   dem.save(o);
+  const std::uint8_t has_heat = heat_state ? 1 : 0;
+  o.write(reinterpret_cast<const char*>(&has_heat), 1);
+  if (heat_state) write_string(o, *heat_state);
   core::write_file_atomic(path, o.str());
 }
 
-void load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Recorder& rec,
-                     double& bed_top) {
+// Returns whether the checkpoint carries a heat state (then in heat_state).
+bool load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Recorder& rec,
+                     double& bed_top, std::string& heat_state) {
   std::istringstream in(core::read_text_file(path));
   std::string magic(sizeof kCkptMagic - 1, '\0');
   in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
@@ -156,6 +162,11 @@ void load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Reco
     rec.series.columns[name] = std::move(c);
   }
   dem.load(in);
+  char has_heat = 0;
+  if (!in.get(has_heat)) return false;
+  if (has_heat != 1) return false;
+  heat_state = read_string(in);
+  return true;
 }
 
 }  // namespace
@@ -222,13 +233,17 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
 
   Recorder rec;
-  // A checkpoint holds the mechanics only (particles, contacts, drill, series): a heat run
-  // restarted from one would carry on from the initial temperatures, silently wrong.
-  if (!opt.restart.empty() && heat_on)
-    throw core::InputError("--restart '" + opt.restart + "' of a scenario with heat on", sc.source,
-                           "checkpoints carry the mechanics only: run a heat scenario from "
-                           "t = 0, or remove its heat section to continue the mechanics");
-  if (!opt.restart.empty()) load_checkpoint(opt.restart, sc, dem, rec, bed_top);
+  // A heat run restarts only from a checkpoint with the heat model's state (written at the
+  // end of a thermal step): from the mechanics alone it would carry on from the initial
+  // temperatures, silently wrong.
+  std::string heat_state;
+  bool restart_heat = false;
+  if (!opt.restart.empty())
+    restart_heat = load_checkpoint(opt.restart, sc, dem, rec, bed_top, heat_state);
+  if (!opt.restart.empty() && heat_on && !restart_heat)
+    throw core::InputError("--restart '" + opt.restart + "' holds no heat state", sc.source,
+                           "it was written at a runaway stop or by an older icedrill: run this "
+                           "heat scenario from t = 0");
   ThermalCoupling* hc = nullptr;
 #ifdef ICEDRILL_HAVE_HEAT_MODEL
   hc = heat_model.get();
@@ -241,6 +256,18 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     dem.set_permute_listener([hc](std::span<const std::int32_t> m) { hc->permute(m); });
     hc->begin(view_of(dem), dem.drill_view());
   }
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+  if (heat_model && restart_heat) {
+    std::istringstream hs(heat_state);
+    try {
+      heat_model->load(hs);
+    } catch (const core::InputError& e) {
+      throw core::InputError("--restart '" + opt.restart + "': " + e.what(), sc.source,
+                             "restart with the checkpoint this scenario wrote");
+    }
+  }
+#endif
+
 
   std::unique_ptr<RunFileWriter> file;
   if (!opt.output.empty()) {
@@ -256,7 +283,19 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
       !opt.checkpoint_path.empty()
           ? opt.checkpoint_path
           : (opt.output.empty() ? std::string("icedrill.checkpoint") : opt.output + ".checkpoint");
-
+  // A checkpoint of a heat run carries the heat model's state; it is written at the end of a
+  // thermal step, when the mechanics holds no heat that the model has not yet taken.
+  auto checkpoint = [&] {
+    std::string hs;
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+    if (heat_model) {
+      std::ostringstream o;
+      heat_model->save(o);
+      hs = o.str();
+    }
+#endif
+    save_checkpoint(ckpt_path, sc, dem, rec, bed_top, heat_on ? &hs : nullptr);
+  };
   double t_end = sc.duration();
   if (opt.stop_time >= 0) t_end = std::min(t_end, opt.stop_time);
   const std::int64_t total_steps = static_cast<std::int64_t>(std::llround(t_end / dt));
@@ -318,7 +357,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
       bad = "runaway kinetic energy: a particle moves at " + std::to_string(std::sqrt(vmax2)) +
             " m/s, above solver.max_speed_m_s = " + std::to_string(sc.solver.max_speed);
     if (!bad.empty()) {
-      save_checkpoint(ckpt_path, sc, dem, rec, bed_top);
+      // Mid thermal step: the mechanics only (a heat run cannot restart from it).
+      save_checkpoint(ckpt_path, sc, dem, rec, bed_top, nullptr);
       throw core::InternalError("the simulation stopped at t = " + std::to_string(dem.time()) +
                                 " s: " + bad + ", " + sc.source +
                                 ", reduce solver.timestep_s or check the materials; checkpoint "
@@ -362,6 +402,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   };
   const double cpu0 = cpu_now();
   const std::int64_t rebuilds0 = dem.rebuilds();
+  bool ckpt_due = false;
   for (std::int64_t k = first; k < total_steps; ++k) {
     dem.step();
     const StepTotals& tt = dem.totals();
@@ -388,12 +429,19 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
       }
     }
     if (every_snap > 0 && (s % every_snap == 0 || s == total_steps)) snapshot();
-    if (s == ckpt_step || (every_ckpt > 0 && s % every_ckpt == 0))
-      save_checkpoint(ckpt_path, sc, dem, rec, bed_top);
+    if (s == ckpt_step || (every_ckpt > 0 && s % every_ckpt == 0)) ckpt_due = true;
+    // With heat, at the end of the thermal step in progress.
+    if (ckpt_due && (!hc || s % substeps == 0)) {
+      checkpoint();
+      ckpt_due = false;
+    }
   }
   if (hc) {
     dem.take_thermal(tin);
     if (tin.dt > 0) hc->advance(tin, view_of(dem), dem.drill_view());
+    // A checkpoint still due (the run stopped inside a thermal step): the state after that
+    // shortened step.
+    if (ckpt_due) checkpoint();
     hc->finish(dem.time());
   }
   bar.finish();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "../../io/binary_io.h"
 #include "../heat_term.h"
 #include "icedrill/core/units.h"
 
@@ -50,6 +51,16 @@ class DrillString final : public HeatTerm {
     q_ = on_ * q_ * ctx.dt_sub * (ctx.state.drill_temperature.row(top) - ts_);
     ctx.d_drill_energy.row(top) -= q_;
     ctx.ledger.book(line_, q_);
+  }
+
+  // The time the leak began: the semi-infinite string's transient runs from it.
+  void save_state(std::ostream& out) const override {
+    binio::write_pod(out, started_);
+    binio::write_pod(out, start_);
+  }
+  void load_state(std::istream& in) override {
+    binio::read_pod(in, started_);
+    binio::read_pod(in, start_);
   }
 
  private:

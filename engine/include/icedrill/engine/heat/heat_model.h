@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -80,6 +81,12 @@ class HeatModel : public ThermalCoupling {
   // Names of the per-lane particle-temperature fields in snapshots ("temperature_c_<lane>");
   // the driver writes particle_temperatures() under them (°C) and lists them in the XDMF.
   virtual std::vector<std::string> snapshot_fields() const = 0;
+  // Checkpoints: the whole thermal state (every lane's fields, the drill elements, probes,
+  // series, ledger and the terms' own state) at the end of a thermal step. load() comes
+  // after begin(), in a model built from the same scenario; a state of another shape is an
+  // InputError.
+  virtual void save(std::ostream& out) const = 0;
+  virtual void load(std::istream& in) = 0;
 };
 
 // nullptr when the scenario has no heat (no `heat` section or heat.enabled false). Throws
