@@ -24,6 +24,7 @@ if [[ ${1:-} == --heat ]]; then shift; exec "$here/compare-liggghts-heat.sh" "$@
 ICEDRILL=${ICEDRILL:-$here/../build/bin/icedrill}
 LIGGGHTS=${LIGGGHTS:-liggghts}
 REPS=${REPS:-1}
+CASES=${CASES:-ab}  # "a": case (a) alone (a quick speed check; its line is then the only one)
 work=${1:-${TMPDIR:-/tmp}/icedrill-compare-liggghts}
 mkdir -p "$work"
 cd "$work"
@@ -70,13 +71,14 @@ win_b=$((steps_b / 2))
 mkdir -p bf
 for ((rep = 1; rep <= REPS; ++rep)); do
   run_case a case_bed.json in.bed "$steps_a" "$rep"
+  [[ $CASES == a ]] && continue
   run_case b case_drill.json in.drill "$steps_b" "$rep" -var nwin "$win_b"
   "$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run1.h5 --threads 1 --json \
     --series-csv bf/series1.csv > "bf/ice1.$rep.json"
   "$ICEDRILL" simulate -s case_drill_frozen.json -o bf/run2.h5 --threads 2 --json > "bf/ice2.$rep.json"
 done
 
-python3 - "$steps_a" "$steps_b" "$win_b" "$REPS" <<'PY'
+python3 - "$steps_a" "$steps_b" "$win_b" "$REPS" "$CASES" <<'PY'
 import csv, json, re, statistics, sys
 steps = {"a": int(sys.argv[1]), "b": int(sys.argv[2])}
 win = int(sys.argv[3])
@@ -134,7 +136,8 @@ def check(case, name, a, b):
     print(f"case ({case}) checksum {name}: icedrill={a:.6g} liggghts={b:.6g} "
           f"rel.diff={100*rel:.2f}% {'ok' if rel <= 0.05 else 'OUTSIDE 5%'}")
 
-for case in ("b", "a"):
+cases = ("b", "a") if sys.argv[5] != "a" else ("a",)
+for case in cases:
     ice1 = runs(case, 1)[0]
     out = open(f"{case}/lig.out.1").read()
     cpus = [list(map(float, open(f"{case}/lig.cpu.{r}").read().split())) for r in reps]
@@ -179,6 +182,6 @@ for case in ("b", "a"):
     if label:
         print(f"case ({case}) speed line below uses the run with the{label}")
 print("checksums:", "all within 5%" if ok else "NOT all within 5%")
-print(lines[0])  # (b)
-print(lines[1])  # (a): last line
+for line in lines:  # (b), then (a): the last line
+    print(line)
 PY

@@ -22,6 +22,7 @@ void run_campaign_command(CampaignArgs& a) {
   runner.threads = a.threads;
   runner.version = ICEDRILL_VERSION;
   if (!a.quiet) a.opt.log = [](const std::string& line) { std::cerr << line << std::endl; };
+  runner.log = a.opt.log;
   // One process, or under mpirun one rank of several (docs/campaign.md): only rank 0 reports.
   const auto sum = engine::campaign::run_campaign_launched(a.opt, runner);
   if (!sum.root) return;

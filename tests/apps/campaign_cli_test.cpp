@@ -41,6 +41,21 @@ struct Case {
     std::ofstream(dir / "design.csv") << design;
   }
   ~Case() { fs::remove_all(dir); }
+  // `icedrill campaign ... -o DIR/out --resume` as a child process, output discarded.
+  pid_t spawn(const std::string& out) const {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      const std::string d = dir.string();
+      ::execl(ICEDRILL_BIN, ICEDRILL_BIN, "campaign", "--design", (d + "/design.csv").c_str(),
+              "--scenario", (d + "/scenario.json").c_str(), "--map", (d + "/map.json").c_str(),
+              "-o", (d + "/" + out).c_str(), "--resume", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    return pid;
+  }
   std::string args(const std::string& out, const std::string& extra = "") const {
     return "campaign --design '" + (dir / "design.csv").string() + "' --scenario '" +
            (dir / "scenario.json").string() + "' --map '" + (dir / "map.json").string() + "' -o '" +
@@ -112,18 +127,8 @@ TEST(CampaignCli, KillNineAndResumeGivesTheSameResults) {
   core::Rng rng(7);
   int kills = 0;
   for (int attempt = 0; attempt < 30 && kills < 6; ++attempt) {
-    const pid_t pid = ::fork();
+    const pid_t pid = c.spawn("killed");
     ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 1);
-      ::dup2(null, 2);
-      const std::string d = c.dir.string();
-      ::execl(ICEDRILL_BIN, ICEDRILL_BIN, "campaign", "--design", (d + "/design.csv").c_str(),
-              "--scenario", (d + "/scenario.json").c_str(), "--map", (d + "/map.json").c_str(),
-              "-o", (d + "/killed").c_str(), "--resume", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
     std::this_thread::sleep_for(std::chrono::duration<double>(per_run * rng.uniform(0.4, 1.2)));
     ::kill(pid, SIGKILL);
     int status = 0;
@@ -139,6 +144,48 @@ TEST(CampaignCli, KillNineAndResumeGivesTheSameResults) {
   const auto last = run_cli(c.args("killed", "--resume -q"));
   ASSERT_EQ(last.exit_code, 0) << last.err;
   EXPECT_EQ(itest::slurp(c.dir / "killed" / "results.csv"), expected);
+}
+
+// A run writes checkpoints (output.checkpoint_interval_s, here every 0.002 s of the 0.02 s);
+// killed after one, the resumed campaign continues the run from it (and says so) and writes
+// the same results.csv as the campaign that went through; the checkpoint is gone afterwards.
+TEST(CampaignCli, KilledRunContinuesFromItsCheckpoint) {
+  Case c("ckpt",
+         "std_order,run_order,block,point_type,Kp,Cg,rpm\n"
+         "1,1,1,factorial,50,3,200\n2,2,1,factorial,150,8,200\n");
+  core::Json sc = campaign_tiny_scenario(c.dir / "cache");
+  sc["output"]["checkpoint_interval_s"] = 0.002;
+  std::ofstream(c.dir / "scenario.json") << sc.dump(2);
+  const auto full = run_cli(c.args("full", "-q"));
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const std::string expected = itest::slurp(c.dir / "full" / "results.csv");
+  EXPECT_FALSE(fs::exists(c.dir / "full" / "run-000.h5.checkpoint"));
+  const fs::path ckpt = c.dir / "killed" / "run-000.h5.checkpoint";
+  core::Rng rng(11);
+  bool caught = false;
+  for (int attempt = 0; attempt < 20 && !caught; ++attempt) {
+    fs::remove_all(c.dir / "killed");
+    const pid_t pid = c.spawn("killed");
+    ASSERT_GE(pid, 0);
+    int status = 0;
+    bool exited = false;
+    while (!fs::exists(ckpt) && !exited) {
+      exited = ::waitpid(pid, &status, WNOHANG) == pid;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (exited) continue;  // finished before a checkpoint was seen: try again
+    std::this_thread::sleep_for(std::chrono::microseconds(int(rng.uniform(0, 20000))));
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    caught = WIFSIGNALED(status) && fs::exists(ckpt) && !fs::exists(c.dir / "killed" / "runs" / "run-000.json");
+  }
+  ASSERT_TRUE(caught) << "no attempt was killed between a checkpoint and the end of the run";
+  const auto last = run_cli(c.args("killed", "--resume"));
+  ASSERT_EQ(last.exit_code, 0) << last.err;
+  EXPECT_NE(last.err.find("run-000 continues from run-000.h5.checkpoint"), std::string::npos)
+      << last.err;
+  EXPECT_EQ(itest::slurp(c.dir / "killed" / "results.csv"), expected);
+  EXPECT_FALSE(fs::exists(ckpt));
 }
 
 TEST(CampaignCli, UnknownScenarioParameterIsExit2) {

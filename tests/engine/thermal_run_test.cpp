@@ -97,6 +97,58 @@ TEST(ThermalRun, LanesEqualSeparateRuns) {
   std::filesystem::remove_all(dir);
 }
 
+// With constant properties the lanes' temperatures are affine in the bit source's
+// efficiency η (the heat equation is linear and its conductances come from the mechanics):
+// T(η = 0.25) is the mean of T(0) and T(0.5) to round-off. examples/paper/calibrate.py relies
+// on this to evaluate the reference CCD at any η from two lanes per point.
+TEST(ThermalRun, TemperaturesAreAffineInTheBitSourceEfficiency) {
+  const auto dir = icedrill::testing::temp_dir("heat-affine");
+  core::Json doc = hot_doc(dir.string());
+  doc["heat"]["terms"].push_back("bit_source");
+  doc["heat"]["lanes"] = core::Json::array();
+  for (double eta : {0.0, 0.25, 0.5})
+    doc["heat"]["lanes"].push_back({{"name", "eta" + std::to_string(int(eta * 100))},
+                                    {"set", {{"heat.bit_source.efficiency", eta}}}});
+  const RunSummary r = run(doc);
+  ASSERT_EQ(r.heat_summary.size(), 3u);
+  for (const char* key : {"bit_element_c", "bit_temperature_c", "sample_mean_temperature_c"}) {
+    const double t0 = lane(r, 0)[key].get<double>(), t1 = lane(r, 1)[key].get<double>(),
+                 t2 = lane(r, 2)[key].get<double>();
+    if (std::string(key) != "sample_mean_temperature_c") {
+      EXPECT_GT(t2 - t0, 1e-6) << key;  // the source does warm the bit
+    }
+    EXPECT_NEAR(t1, 0.5 * (t0 + t2), 1e-9 * (std::abs(t0) + std::abs(t2))) << key;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The mechanics books the power dissipated at particle pairs only when a lane turns it into
+// heat (heat.friction.particle_particle). A lane without it gives the same numbers, to the
+// last bit, in a run that books the power for another lane as in a run that does not.
+TEST(ThermalRun, PairPowerIsBookedOnlyForALaneThatHeatsPairs) {
+  const auto dir = icedrill::testing::temp_dir("heat-pair-power");
+  core::Json alone = hot_doc(dir.string());
+  alone["heat"]["lanes"] = core::Json::array({{{"name", "drill"}, {"set", core::Json::object()}}});
+  core::Json both = alone;
+  both["heat"]["lanes"].push_back(
+      {{"name", "pairs"}, {"set", {{"heat.friction.particle_particle", true}}}});
+  const RunSummary a = run(alone), ab = run(both);
+  ASSERT_EQ(ab.heat_summary.size(), 2u);
+  // Temperatures and heats to the last bit (the stored-energy sums over lanes may differ in
+  // the last digit: Eigen sums a two-lane field in another order).
+  for (const char* key : {"bit_element_c", "sample_peak_temperature_c",
+                          "sample_peak_mean_temperature_c", "frictional_heat_j", "drive_work_j"})
+    EXPECT_EQ(lane(a, 0)[key].get<double>(), lane(ab, 0)[key].get<double>()) << key;
+  EXPECT_EQ(lane(a, 0)["drill_elements_c"].dump(), lane(ab, 0)["drill_elements_c"].dump());
+  auto pair_heat = [](const core::Json& l) {
+    return l["ledger"]["generated.friction_particle_contacts_j"].get<double>();
+  };
+  EXPECT_EQ(pair_heat(lane(ab, 0)), 0.0);
+  EXPECT_GT(pair_heat(lane(ab, 1)), 0.0);
+  EXPECT_GT(lane(a, 0)["frictional_heat_j"].get<double>(), 0.0);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace icedrill::engine
 

@@ -184,7 +184,7 @@ std::string bed_cache_key(const Scenario& sc) {
 }
 
 Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSettings drill,
-             bool accumulate_heat) {
+             bool accumulate_heat, bool accumulate_power) {
   DemSettings ds;
   ds.dt = sc.dt();
   ds.skin = sc.solver.skin;
@@ -192,6 +192,7 @@ Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSet
   ds.reorder_every = sc.solver.reorder_every;
   ds.threads = threads;
   ds.accumulate_heat = accumulate_heat;
+  ds.accumulate_power = accumulate_power;
   ds.drill_rolling_relative = sc.solver.drill_rolling_relative;
   Dem dem(Particles{}, sc.soil, sc.drill_material, sc.solver.damping, ds, container_of(sc),
           std::move(drill));

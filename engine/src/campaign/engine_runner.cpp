@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "icedrill/core/error.h"
@@ -62,7 +63,29 @@ GroupResult EngineRunner::run(const GroupSpec& spec) {
   opt.threads = threads;
   opt.output = spec.h5_path;  // RunFileWriter writes a temporary and renames it on commit
   opt.version = version;
-  const RunSummary s = run_simulation(sc, opt);
+  // A long run writes checkpoints as its scenario asks (output.checkpoint_interval_s, with
+  // the heat state); one killed before it finished continues from its last checkpoint when
+  // the campaign is resumed, bit for bit (docs/campaign.md, "Resuming").
+  opt.checkpoint_path = spec.h5_path + ".checkpoint";
+  namespace fs = std::filesystem;
+  if (fs::exists(opt.checkpoint_path)) {
+    opt.restart = opt.checkpoint_path;
+    if (log)
+      log("campaign: " + fs::path(spec.h5_path).stem().string() + " continues from " +
+          fs::path(opt.checkpoint_path).filename().string());
+  }
+  RunSummary s;
+  try {
+    s = run_simulation(sc, opt);
+  } catch (const core::InputError&) {
+    if (opt.restart.empty()) throw;
+    // A checkpoint this run cannot continue from (another scenario's, cut short): start over.
+    fs::remove(opt.checkpoint_path);
+    opt.restart.clear();
+    s = run_simulation(sc, opt);
+  }
+  std::error_code gone;
+  fs::remove(opt.checkpoint_path, gone);
   if (!s.heat || !s.heat_summary.is_array())
     throw core::InternalError(spec.h5_path + ": the run carried no heat lanes");
   GroupResult r;

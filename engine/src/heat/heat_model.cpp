@@ -96,6 +96,11 @@ class HeatModelImpl final : public HeatModel {
   }
 
   int substeps() const override { return substeps_; }
+  bool needs_contact_power() const override {
+    for (const auto& t : terms_)
+      if (t->needs_contact_power()) return true;
+    return false;
+  }
   int lanes() const override { return static_cast<int>(cfg_.lanes.size()); }
   std::vector<std::string> lane_names() const override {
     std::vector<std::string> n;

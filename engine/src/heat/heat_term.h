@@ -138,6 +138,9 @@ class HeatTerm {
   virtual void end_step(const StepContext& /*ctx*/, ThermalState& /*state*/) {}
   // Whether the model must compute exposed areas for this term.
   virtual bool needs_exposure() const { return false; }
+  // Whether this term turns the power dissipated at particle–particle contacts into heat
+  // (the mechanics then books it per pair and channel; drill contacts always book theirs).
+  virtual bool needs_contact_power() const { return false; }
   // What a term carries from one thermal step to the next, for checkpoints (most terms
   // carry nothing: their members are settings and per-step scratch).
   virtual void save_state(std::ostream& /*out*/) const {}

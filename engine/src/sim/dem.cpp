@@ -546,6 +546,11 @@ void Dem::pair_forces() {
             : static_cast<std::size_t>(std::upper_bound(start, start + n + 1, e1) - start - 1);
     std::int64_t contacts = 0;
     double dissipated = 0.0;
+    // Dissipated power only where the heat side turns it into friction heat.
+    const bool power = kHeat && s_.accumulate_power;
+    const detail::BatchExtras extras = !kHeat  ? detail::BatchExtras::kNone
+                                       : power ? detail::BatchExtras::kAreaAndPower
+                                               : detail::BatchExtras::kArea;
     // One batch per thread, reused across steps (thread-local storage: about 25 kB).
     static thread_local detail::PairBatch b;
     int m = 0;
@@ -564,7 +569,7 @@ void Dem::pair_forces() {
     // Evaluates the batched contacts and scatters forces, torques, histories and heat sums,
     // contact by contact in list order (a fixed order for a fixed thread count).
     auto flush = [&] {
-      detail::pair_batch_forces(b, m, pc, dt, kHeat);
+      detail::pair_batch_forces(b, m, pc, dt, extras);
       for (int c = 0; c < m; ++c) {
         const std::size_t k = static_cast<std::size_t>(b.k[c]);
         const std::size_t i = static_cast<std::size_t>(b.i[c]);
@@ -595,11 +600,13 @@ void Dem::pair_forces() {
         if constexpr (kHeat) {
           double* hk = heat + 5 * k;
           hk[0] += b.a[c] * dt;
-          hk[1] += b.p_slide[c] * dt;
-          hk[2] += b.p_ndamp[c] * dt;
-          hk[3] += b.p_tdamp[c] * dt;
-          hk[4] += b.p_roll[c] * dt;
-          dissipated += b.p_slide[c] + b.p_ndamp[c] + b.p_tdamp[c] + b.p_roll[c];
+          if (power) {
+            hk[1] += b.p_slide[c] * dt;
+            hk[2] += b.p_ndamp[c] * dt;
+            hk[3] += b.p_tdamp[c] * dt;
+            hk[4] += b.p_roll[c] * dt;
+            dissipated += b.p_slide[c] + b.p_ndamp[c] + b.p_tdamp[c] + b.p_roll[c];
+          }
         }
       }
       contacts += m;
@@ -648,7 +655,7 @@ void Dem::pair_forces() {
         b.sx[m] = sh[0];
         b.sy[m] = sh[1];
         b.sz[m] = sh[2];
-        if constexpr (kHeat) {
+        if (kHeat && power) {
           b.mob_n[m] = imass[i] + imass[j];
           b.mob_t[m] = imass[i] + imass[j] + ri * ri * iinv[i] + rj * rj * iinv[j];
           b.mob_r[m] = iinv[i] + iinv[j];

@@ -8,7 +8,7 @@ namespace {
 // One loop over the batch; every branch of hertz_mindlin() is a selection here, so the loop
 // body is straight-line code that vectorises. Divisions and square roots whose result a
 // selection throws away get a harmless argument (no 0/0 even in discarded lanes).
-template <bool kPower>
+template <bool kArea, bool kPower>
 [[gnu::always_inline]] inline void batch_law(PairBatch& b, int m, const PairConstants& pc,
                                              double dt) {
   const double e43 = (4.0 / 3.0) * pc.e_star, g8 = 8.0 * pc.g_star;
@@ -86,8 +86,8 @@ template <bool kPower>
     b.tjx[c] = -rj * cx - mx;
     b.tjy[c] = -rj * cy - my;
     b.tjz[c] = -rj * cz - mz;
+    if constexpr (kArea) b.a[c] = sq;
     if constexpr (kPower) {
-      b.a[c] = sq;
       const double vn_full = vn + h * b.mob_n[c] * fn;
       const double ht = h * b.mob_t[c];
       const double vfx = vtx + ht * ftx, vfy = vty + ht * fty, vfz = vtz + ht * ftz;
@@ -115,19 +115,26 @@ template <bool kPower>
 
 ICEDRILL_CLONES
 static void batch_forces(PairBatch& b, int m, const PairConstants& pc, double dt) {
-  batch_law<false>(b, m, pc, dt);
+  batch_law<false, false>(b, m, pc, dt);
+}
+
+ICEDRILL_CLONES
+static void batch_forces_area(PairBatch& b, int m, const PairConstants& pc, double dt) {
+  batch_law<true, false>(b, m, pc, dt);
 }
 
 ICEDRILL_CLONES
 static void batch_forces_power(PairBatch& b, int m, const PairConstants& pc, double dt) {
-  batch_law<true>(b, m, pc, dt);
+  batch_law<true, true>(b, m, pc, dt);
 }
 
-void pair_batch_forces(PairBatch& b, int m, const PairConstants& pc, double dt, bool power) {
-  if (power)
-    batch_forces_power(b, m, pc, dt);
-  else
-    batch_forces(b, m, pc, dt);
+void pair_batch_forces(PairBatch& b, int m, const PairConstants& pc, double dt,
+                       BatchExtras extras) {
+  switch (extras) {
+    case BatchExtras::kNone: batch_forces(b, m, pc, dt); break;
+    case BatchExtras::kArea: batch_forces_area(b, m, pc, dt); break;
+    case BatchExtras::kAreaAndPower: batch_forces_power(b, m, pc, dt); break;
+  }
 }
 
 }  // namespace icedrill::engine::detail

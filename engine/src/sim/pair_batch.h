@@ -37,7 +37,11 @@ struct alignas(64) PairBatch {
   double p_slide[N], p_ndamp[N], p_tdamp[N], p_roll[N];  // dissipated power by channel
 };
 
-// Evaluates contacts [0, m) of b. `power`: also the contact radius and dissipated power.
-void pair_batch_forces(PairBatch& b, int m, const PairConstants& pc, double dt, bool power);
+// What a batch evaluation computes beyond forces, torques and histories.
+enum class BatchExtras { kNone, kArea, kAreaAndPower };
+
+// Evaluates contacts [0, m) of b: kArea adds the contact radius a, kAreaAndPower also the
+// dissipated power by channel (which reads the mobilities).
+void pair_batch_forces(PairBatch& b, int m, const PairConstants& pc, double dt, BatchExtras extras);
 
 }  // namespace icedrill::engine::detail

@@ -219,7 +219,12 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     }
 #endif
   }
-  Dem dem = make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on);
+  bool contact_power = true;
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+  if (heat_model) contact_power = heat_model->needs_contact_power();
+#endif
+  Dem dem = make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on,
+                     contact_power);
   if (sc.bed.start_at_rest) dem.reset_at_rest();
   const std::vector<std::uint8_t> mask = far_field_mask(sc, dem.particles(), bed_top);
   // The heat side follows every re-ordering, including the one that puts frozen particles

@@ -27,6 +27,9 @@ struct DemSettings {
   int reorder_every = 25;        // re-order along a Morton curve every N list rebuilds (0: never)
   int threads = 1;               // OpenMP threads (results are identical for a fixed count)
   bool accumulate_heat = false;  // keep ∫a dt and dissipated energy per contact
+  // With accumulate_heat: also the power dissipated at particle–particle contacts by channel
+  // (what frictional heating needs); off, those contacts keep ∫a dt alone (conduction).
+  bool accumulate_power = true;
   // Rolling resistance at drill contacts acts on the particle's spin relative to the turning
   // drill (true, physical) or on the particle's own spin (false: LIGGGHTS 3.8's moving-mesh
   // convention, for peer comparison).

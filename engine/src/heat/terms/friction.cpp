@@ -37,6 +37,9 @@ class Friction final : public HeatTerm {
     to_drill_.resize(L);
   }
 
+  // Drill contacts always book their power; particle pairs only for particle_particle.
+  bool needs_contact_power() const override { return pp_on_.maxCoeff() > 0.0; }
+
   void apply(StepContext& ctx) override {
     const auto& st = ctx.state;
     share_ = ctx.fraction * on_;

@@ -3,6 +3,7 @@
 // tests may substitute a double, so the campaign logic is testable without the engine.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,10 +40,14 @@ class GroupRunner {
 
 // The DEM engine with heat: run_simulation, then the lanes' series read back from /heat of
 // the run file. The run file is written under a temporary name and renamed when complete.
+// A run writes checkpoints as its scenario asks (output.checkpoint_interval_s); if a
+// checkpoint of an unfinished run is found (the campaign was killed), the run continues from
+// it, bit for bit, and `log` (when set) says so.
 class EngineRunner : public GroupRunner {
  public:
   int threads = 1;
   std::string version = "0.0.0";
+  std::function<void(const std::string&)> log;
   GroupResult run(const GroupSpec& spec) override;
 };
 

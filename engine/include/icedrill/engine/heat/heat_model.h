@@ -69,6 +69,9 @@ struct LaneResult {
 class HeatModel : public ThermalCoupling {
  public:
   virtual int substeps() const = 0;
+  // Whether any lane's terms use the power dissipated at particle–particle contacts
+  // (frictional heating with heat.friction.particle_particle).
+  virtual bool needs_contact_power() const = 0;
   virtual int lanes() const = 0;
   virtual std::vector<std::string> lane_names() const = 0;
   virtual std::vector<LaneResult> results() const = 0;
