@@ -184,6 +184,9 @@ TEST(CampaignCli, KilledRunContinuesFromItsCheckpoint) {
   ASSERT_EQ(last.exit_code, 0) << last.err;
   EXPECT_NE(last.err.find("run-000 continues from run-000.h5.checkpoint"), std::string::npos)
       << last.err;
+  // Progress inside the run: one line per checkpoint, with an ETA from the second on.
+  EXPECT_NE(last.err.find("campaign: run-000 at t = "), std::string::npos) << last.err;
+  EXPECT_NE(last.err.find(" s of 0.02 s, ETA "), std::string::npos) << last.err;
   EXPECT_EQ(itest::slurp(c.dir / "killed" / "results.csv"), expected);
   EXPECT_FALSE(fs::exists(ckpt));
 }

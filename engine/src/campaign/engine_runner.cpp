@@ -6,8 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 #include "icedrill/core/error.h"
+#include "icedrill/core/progress.h"
 #include "icedrill/engine/campaign/group_runner.h"
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
@@ -74,6 +76,26 @@ GroupResult EngineRunner::run(const GroupSpec& spec) {
       log("campaign: " + fs::path(spec.h5_path).stem().string() + " continues from " +
           fs::path(opt.checkpoint_path).filename().string());
   }
+  // Progress of a long run, one line per checkpoint; the rate is taken from the first
+  // checkpoint of this invocation on (bed preparation and a restart's loading left out).
+  const std::string run_name = fs::path(spec.h5_path).stem().string();
+  const auto t0 = std::chrono::steady_clock::now();
+  double t_first = -1.0, wall_first = 0.0;
+  opt.on_checkpoint = [&](double t, double t_end) {
+    if (!log) return;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::ostringstream o;
+    o << "campaign: " << run_name << " at t = " << t << " s of " << t_end << " s";
+    if (t_first < 0.0) {
+      t_first = t;
+      wall_first = wall;
+    } else if (t > t_first) {
+      const double rate = (t - t_first) / std::max(wall - wall_first, 1e-9);
+      o << ", ETA " << core::format_duration((t_end - t) / rate);
+    }
+    log(o.str());
+  };
   RunSummary s;
   try {
     s = run_simulation(sc, opt);

@@ -530,6 +530,7 @@ void Dem::pair_forces() {
   const double* __restrict iinv = p_.inv_inertia.data();
   const double* __restrict imass = p_.inv_mass.data();
   const std::int64_t total = start[n];
+  constexpr std::int64_t kAhead = 12;
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
@@ -619,6 +620,8 @@ void Dem::pair_forces() {
       const double* vi = vel + 6 * i;
       const double xi = pi[0], yi = pi[1], zi = pi[2], ri = pi[3];
       for (std::int32_t k = kb; k < ke; ++k) {
+        // The neighbour a few entries on: its position is in cache when its turn comes.
+        if (k + kAhead < total) __builtin_prefetch(pos + 4 * std::size_t(nbj[k + kAhead]));
         const std::size_t j = static_cast<std::size_t>(nbj[k]);
         const double* pj = pos + 4 * j;
         const double dx = xi - pj[0], dy = yi - pj[1], dz = zi - pj[2];

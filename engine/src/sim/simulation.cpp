@@ -288,19 +288,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
       !opt.checkpoint_path.empty()
           ? opt.checkpoint_path
           : (opt.output.empty() ? std::string("icedrill.checkpoint") : opt.output + ".checkpoint");
-  // A checkpoint of a heat run carries the heat model's state; it is written at the end of a
-  // thermal step, when the mechanics holds no heat that the model has not yet taken.
-  auto checkpoint = [&] {
-    std::string hs;
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
-    if (heat_model) {
-      std::ostringstream o;
-      heat_model->save(o);
-      hs = o.str();
-    }
-#endif
-    save_checkpoint(ckpt_path, sc, dem, rec, bed_top, heat_on ? &hs : nullptr);
-  };
+
   double t_end = sc.duration();
   if (opt.stop_time >= 0) t_end = std::min(t_end, opt.stop_time);
   const std::int64_t total_steps = static_cast<std::int64_t>(std::llround(t_end / dt));
@@ -315,7 +303,20 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
       sc.output.checkpoint_interval > 0
           ? std::max<std::int64_t>(1, std::llround(sc.output.checkpoint_interval / dt))
           : 0;
-  const std::int64_t first = dem.step_count();
+  // A checkpoint of a heat run carries the heat model's state; it is written at the end of a
+  // thermal step, when the mechanics holds no heat that the model has not yet taken.
+  auto checkpoint = [&] {
+    std::string hs;
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+    if (heat_model) {
+      std::ostringstream o;
+      heat_model->save(o);
+      hs = o.str();
+    }
+#endif
+    save_checkpoint(ckpt_path, sc, dem, rec, bed_top, heat_on ? &hs : nullptr);
+    if (opt.on_checkpoint) opt.on_checkpoint(dem.time(), t_end);
+  };  const std::int64_t first = dem.step_count();
   const std::size_t n = dem.particles().size();
   sum.particles = n;
   sum.heat = heat_on;

@@ -28,6 +28,9 @@ struct RunOptions {
   double checkpoint_at = -1.0;
   std::string checkpoint_path;  // default: <output>.checkpoint
   std::string series_csv;       // also write the time series as CSV here (empty: no)
+  // Called after each checkpoint is written, with the simulated time reached and the run's
+  // end time (progress of long runs, e.g. inside a campaign).
+  std::function<void(double t, double t_end)> on_checkpoint;
 };
 
 struct RunSummary {
