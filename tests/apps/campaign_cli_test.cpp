@@ -180,6 +180,13 @@ TEST(CampaignCli, KilledRunContinuesFromItsCheckpoint) {
     caught = WIFSIGNALED(status) && fs::exists(ckpt) && !fs::exists(c.dir / "killed" / "runs" / "run-000.json");
   }
   ASSERT_TRUE(caught) << "no attempt was killed between a checkpoint and the end of the run";
+  auto stale_files = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(c.dir / "killed"))
+      n += e.path().filename().string().rfind("run-000.h5.tmp.", 0) == 0;
+    return n;
+  };
+  EXPECT_GE(stale_files(), 1);  // the killed attempt's half-written run file
   const auto last = run_cli(c.args("killed", "--resume"));
   ASSERT_EQ(last.exit_code, 0) << last.err;
   EXPECT_NE(last.err.find("run-000 continues from run-000.h5.checkpoint"), std::string::npos)
@@ -189,6 +196,7 @@ TEST(CampaignCli, KilledRunContinuesFromItsCheckpoint) {
   EXPECT_NE(last.err.find(" s of 0.02 s, ETA "), std::string::npos) << last.err;
   EXPECT_EQ(itest::slurp(c.dir / "killed" / "results.csv"), expected);
   EXPECT_FALSE(fs::exists(ckpt));
+  EXPECT_EQ(stale_files(), 0);  // removed by the resumed run
 }
 
 TEST(CampaignCli, UnknownScenarioParameterIsExit2) {

@@ -70,6 +70,14 @@ GroupResult EngineRunner::run(const GroupSpec& spec) {
   // the campaign is resumed, bit for bit (docs/campaign.md, "Resuming").
   opt.checkpoint_path = spec.h5_path + ".checkpoint";
   namespace fs = std::filesystem;
+  // Run files left half-written by a killed attempt (<run>.h5.tmp.<pid>.<n>) go first.
+  {
+    const fs::path h5(spec.h5_path);
+    const std::string stale = h5.filename().string() + ".tmp.";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(h5.parent_path().empty() ? "." : h5.parent_path(), ec))
+      if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove(e.path(), ec);
+  }
   if (fs::exists(opt.checkpoint_path)) {
     opt.restart = opt.checkpoint_path;
     if (log)
