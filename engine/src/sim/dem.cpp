@@ -9,9 +9,9 @@
 #include <numeric>
 #include <ostream>
 
+#include "../io/binary_io.h"
 #include "icedrill/core/error.h"
 #include "icedrill/engine/contact_law.h"
-#include "../io/binary_io.h"
 #include "pair_batch.h"
 
 namespace icedrill::engine {
@@ -709,10 +709,15 @@ void Dem::body_forces() {
   const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
   const double ax = d_.axis_x, ay = d_.axis_y;
   const PairConstants pd = pd_;
+  // Work per candidate varies (a particle at the drill tests triangles, one at a wall does
+  // not), so threads take chunks of candidates as they finish; each chunk keeps its own totals,
+  // summed in chunk order afterwards: the drill's force and torque do not depend on the thread
+  // count or on which thread took which chunk. Forces go to the candidate's own particle.
+  constexpr std::size_t kChunk = 32;
+  const std::size_t nchunks = (nc + kChunk - 1) / kChunk;
+  body_chunks_.assign(nchunks, StepTotals{});
 #pragma omp parallel num_threads(T)
   {
-    const int t = omp_get_thread_num();
-    StepTotals loc;
     ContactForce cf;
     struct Hit {
       std::int32_t tri;
@@ -727,187 +732,205 @@ void Dem::body_forces() {
       ClosestPoint cp;
     };
     std::vector<Near> near;
-    const std::size_t k0 = nc * t / T, k1 = nc * (t + 1) / T;
-    for (std::size_t k = k0; k < k1; ++k) {
-      const auto i = static_cast<std::size_t>(near_drill_or_wall[k]);
-      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-      const double smi = std::sqrt(p_.mass[i]);
-      const double wxi = p_.wx[i], wyi = p_.wy[i], wzi = p_.wz[i];
-      // This particle's mobility against a wall or the drill (which do not give).
-      const Mobility mob =
-          kHeat ? Mobility{p_.inv_mass[i], p_.inv_mass[i] + ri * ri * p_.inv_inertia[i],
-                           p_.inv_inertia[i]}
-                : Mobility{};
-      double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-      // Static wall contact with normal n (wall → particle) and overlap delta.
-      auto wall = [&](double nx, double ny, double nz, double delta, double* sh) {
-        const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny);
-        const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
-        const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
-        hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
-                             cf, mob);
-        fx += cf.fx;
-        fy += cf.fy;
-        fz += cf.fz;
-        tx += -ri * cf.cx + cf.mx;
-        ty += -ri * cf.cy + cf.my;
-        tz += -ri * cf.cz + cf.mz;
-        ++loc.wall_contacts;
-        if constexpr (kHeat)
-          loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
-                                  cf.power.tangential_damping + cf.power.rolling;
-      };
-      if (c_.cylinder) {
-        double* sh = &wall_shear_[3 * i];
-        const double rin = c_.radius - ri;
-        const double rxy2 = xi * xi + yi * yi;
-        const double rxy = rxy2 > rin * rin ? std::sqrt(rxy2) : 0.0;
-        const double delta = ri - (c_.radius - rxy);
-        if (rxy > 0.0 && delta > 0.0) {
-          wall(-xi / rxy, -yi / rxy, 0.0, delta, sh);
-          if constexpr (kHeat) wall_adt_[i] += cf.a * dt;
-        } else if (nonzero3(sh)) {
-          sh[0] = sh[1] = sh[2] = 0.0;
-        }
-      }
-      if (c_.floor) {
-        double* sh = &floor_shear_[3 * i];
-        const double delta = ri - (zi - c_.floor_z);
-        if (delta > 0.0) {
-          wall(0.0, 0.0, 1.0, delta, sh);
-          if constexpr (kHeat) floor_adt_[i] += cf.a * dt;
-        } else if (nonzero3(sh)) {
-          sh[0] = sh[1] = sh[2] = 0.0;
-        }
-      }
-      std::int32_t* slot = &mesh_tri_[kMeshSlots * i];
-      int nh = 0;
-      if (drill_on) {
-        const double px = xi - ax, py = yi - ay;
-        const double lz = zi - ds.tip_z;
-        if (lz > -ri && lz < d_.length + ri &&
-            px * px + py * py < (d_.outer_radius + ri) * (d_.outer_radius + ri)) {
-          // World → body: rotate by +angle about z (the body turned by −angle).
-          const Vec3 pl{ca * px - sa * py, sa * px + ca * py, lz};
-          std::int32_t cnt = 0;
-          const std::int32_t* cand = grid_.candidates(pl, cnt);
-          // A triangle whose plane is farther than the radius cannot be touched: one dot
-          // product instead of the closest point (the margin keeps the test strictly on the
-          // safe side of rounding, so the accepted contacts are exactly those without it).
-          near.clear();
-          const double reject2 = ri * ri * (1.0 + 1e-9);
-          for (std::int32_t c = 0; c < cnt; ++c) {
-            const double* pn = &tri_plane_[4 * static_cast<std::size_t>(cand[c])];
-            const double sd = pn[0] * pl.x + pn[1] * pl.y + pn[2] * pl.z - pn[3];
-            if (sd * sd > reject2) continue;
-            near.push_back(
-                {cand[c], closest_point(d_.mesh.triangles[static_cast<std::size_t>(cand[c])], pl)});
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t chunk = 0; chunk < nchunks; ++chunk) {
+      StepTotals& loc = body_chunks_[chunk];
+      for (std::size_t k = chunk * kChunk; k < std::min(nc, (chunk + 1) * kChunk); ++k) {
+        const auto i = static_cast<std::size_t>(near_drill_or_wall[k]);
+        const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+        const double smi = std::sqrt(p_.mass[i]);
+        const double wxi = p_.wx[i], wyi = p_.wy[i], wzi = p_.wz[i];
+        // This particle's mobility against a wall or the drill (which do not give).
+        const Mobility mob =
+            kHeat ? Mobility{p_.inv_mass[i], p_.inv_mass[i] + ri * ri * p_.inv_inertia[i],
+                             p_.inv_inertia[i]}
+                  : Mobility{};
+        double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+        // Static wall contact with normal n (wall → particle) and overlap delta.
+        auto wall = [&](double nx, double ny, double nz, double delta, double* sh) {
+          const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny);
+          const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
+          const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
+          hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
+                               cf, mob);
+          fx += cf.fx;
+          fy += cf.fy;
+          fz += cf.fz;
+          tx += -ri * cf.cx + cf.mx;
+          ty += -ri * cf.cy + cf.my;
+          tz += -ri * cf.cz + cf.mz;
+          ++loc.wall_contacts;
+          if constexpr (kHeat)
+            loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
+                                    cf.power.tangential_damping + cf.power.rolling;
+        };
+        if (c_.cylinder) {
+          double* sh = &wall_shear_[3 * i];
+          const double rin = c_.radius - ri;
+          const double rxy2 = xi * xi + yi * yi;
+          const double rxy = rxy2 > rin * rin ? std::sqrt(rxy2) : 0.0;
+          const double delta = ri - (c_.radius - rxy);
+          if (rxy > 0.0 && delta > 0.0) {
+            wall(-xi / rxy, -yi / rxy, 0.0, delta, sh);
+            if constexpr (kHeat) wall_adt_[i] += cf.a * dt;
+          } else if (nonzero3(sh)) {
+            sh[0] = sh[1] = sh[2] = 0.0;
           }
-          // Faces first, then edges and vertices that are not part of an accepted face
-          // (a sphere over a face also "touches" the neighbours' shared edge) and not the
-          // same point as an accepted contact (an edge shared by two triangles).
-          for (int pass = 0; pass < 2; ++pass)
-            for (const Near& nr : near) {
-              const ClosestPoint& cp = nr.cp;
-              if ((cp.feature == Feature::kFace) != (pass == 0)) continue;
-              const Vec3 dv = pl - cp.point;
-              const double d2 = dot(dv, dv);
-              if (d2 >= ri * ri || d2 == 0.0) continue;
-              bool dup = false;
-              const double eps = 1e-6 * ri;
-              for (int h = 0; h < nh && !dup; ++h) {
-                if (norm(hits[h].q - cp.point) < eps) dup = true;
-                if (pass == 1 && hits[h].f == Feature::kFace) {
-                  const Triangle& ta = d_.mesh.triangles[static_cast<std::size_t>(hits[h].tri)];
-                  if (norm(closest_point(ta, cp.point).point - cp.point) < eps) dup = true;
-                }
-              }
-              if (dup || nh >= kMeshSlots) continue;
-              hits[nh++] = {nr.tri, cp.point, std::sqrt(d2), cp.feature};
+        }
+        if (c_.floor) {
+          double* sh = &floor_shear_[3 * i];
+          const double delta = ri - (zi - c_.floor_z);
+          if (delta > 0.0) {
+            wall(0.0, 0.0, 1.0, delta, sh);
+            if constexpr (kHeat) floor_adt_[i] += cf.a * dt;
+          } else if (nonzero3(sh)) {
+            sh[0] = sh[1] = sh[2] = 0.0;
+          }
+        }
+        std::int32_t* slot = &mesh_tri_[kMeshSlots * i];
+        int nh = 0;
+        if (drill_on) {
+          const double px = xi - ax, py = yi - ay;
+          const double lz = zi - ds.tip_z;
+          if (lz > -ri && lz < d_.length + ri &&
+              px * px + py * py < (d_.outer_radius + ri) * (d_.outer_radius + ri)) {
+            // World → body: rotate by +angle about z (the body turned by −angle).
+            const Vec3 pl{ca * px - sa * py, sa * px + ca * py, lz};
+            std::int32_t cnt = 0;
+            const std::int32_t* cand = grid_.candidates(pl, cnt);
+            // A triangle whose plane is farther than the radius cannot be touched: one dot
+            // product instead of the closest point (the margin keeps the test strictly on the
+            // safe side of rounding, so the accepted contacts are exactly those without it).
+            near.clear();
+            const double reject2 = ri * ri * (1.0 + 1e-9);
+            for (std::int32_t c = 0; c < cnt; ++c) {
+              const double* pn = &tri_plane_[4 * static_cast<std::size_t>(cand[c])];
+              const double sd = pn[0] * pl.x + pn[1] * pl.y + pn[2] * pl.z - pn[3];
+              if (sd * sd > reject2) continue;
+              near.push_back(
+                  {cand[c],
+                   closest_point(d_.mesh.triangles[static_cast<std::size_t>(cand[c])], pl)});
             }
+            // Faces first, then edges and vertices that are not part of an accepted face
+            // (a sphere over a face also "touches" the neighbours' shared edge) and not the
+            // same point as an accepted contact (an edge shared by two triangles).
+            for (int pass = 0; pass < 2; ++pass)
+              for (const Near& nr : near) {
+                const ClosestPoint& cp = nr.cp;
+                if ((cp.feature == Feature::kFace) != (pass == 0)) continue;
+                const Vec3 dv = pl - cp.point;
+                const double d2 = dot(dv, dv);
+                if (d2 >= ri * ri || d2 == 0.0) continue;
+                bool dup = false;
+                const double eps = 1e-6 * ri;
+                for (int h = 0; h < nh && !dup; ++h) {
+                  if (norm(hits[h].q - cp.point) < eps) dup = true;
+                  if (pass == 1 && hits[h].f == Feature::kFace) {
+                    const Triangle& ta = d_.mesh.triangles[static_cast<std::size_t>(hits[h].tri)];
+                    if (norm(closest_point(ta, cp.point).point - cp.point) < eps) dup = true;
+                  }
+                }
+                if (dup || nh >= kMeshSlots) continue;
+                hits[nh++] = {nr.tri, cp.point, std::sqrt(d2), cp.feature};
+              }
+          }
         }
-      }
-      // Free the slots whose contact has ended. Their heat sums stay in the slot (same
-      // particle) and are handed over at the next thermal step.
-      for (int s = 0; s < kMeshSlots && drill_on; ++s) {
-        if (slot[s] < 0) continue;
-        bool live = false;
-        for (int h = 0; h < nh; ++h) live |= hits[h].tri == slot[s];
-        if (live) continue;
-        slot[s] = -1;
-        double* sh = &mesh_shear_[3 * (kMeshSlots * i + s)];
-        sh[0] = sh[1] = sh[2] = 0.0;
-      }
-      for (int h = 0; h < nh; ++h) {
-        int s = -1;
-        for (int q = 0; q < kMeshSlots; ++q)
-          if (slot[q] == hits[h].tri) s = q;
-        if (s < 0)
-          for (int q = 0; q < kMeshSlots && s < 0; ++q)
-            if (slot[q] < 0) s = q;
-        if (s < 0) continue;
-        slot[s] = hits[h].tri;
-        const std::size_t us = kMeshSlots * i + static_cast<std::size_t>(s);
-        // Body-frame normal and contact point back to the world frame.
-        const Vec3 dl = (1.0 / hits[h].d) * (Vec3{ca * (xi - ax) - sa * (yi - ay),
-                                                  sa * (xi - ax) + ca * (yi - ay), zi - ds.tip_z} -
-                                             hits[h].q);
-        const double nx = ca * dl.x + sa * dl.y, ny = -sa * dl.x + ca * dl.y, nz = dl.z;
-        const double qx = ca * hits[h].q.x + sa * hits[h].q.y + ax;
-        const double qy = -sa * hits[h].q.x + ca * hits[h].q.y + ay;
-        // Drill surface velocity at q: ω = (0, 0, −om), feed along −z.
-        const double vdx = om * (qy - ay), vdy = -om * (qx - ax), vdz = -feed;
-        const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny) - vdx;
-        const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz) - vdy;
-        const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx) - vdz;
-        // Rolling resistance acts on the spin relative to the drill (ω_drill = −om ẑ), or,
-        // as LIGGGHTS 3.8 does for moving meshes, on the particle's own spin.
-        hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
-                             wzi + om_roll, dt, &mesh_shear_[3 * us], cf, mob);
-        fx += cf.fx;
-        fy += cf.fy;
-        fz += cf.fz;
-        tx += -ri * cf.cx + cf.mx;
-        ty += -ri * cf.cy + cf.my;
-        tz += -ri * cf.cz + cf.mz;
-        loc.drill_force_z -= cf.fz;
-        // Torque on the particles about the axis, along −z (the rotation sense): the moment
-        // of the contact force, plus the rolling couple the drill exerts (M on the particle,
-        // −M on the drill). The drive power is F·v_drill + M·ω_drill, ω_drill = −om ẑ.
-        loc.drill_torque -= (qx - ax) * cf.fy - (qy - ay) * cf.fx + cf.mz;
-        loc.drill_couple_torque -= cf.mz;
-        loc.drill_power += cf.fx * vdx + cf.fy * vdy + cf.fz * vdz - om * cf.mz;
-        ++loc.drill_contacts;
-        if constexpr (kHeat) {
-          double* hh = &mesh_heat_[6 * us];
-          hh[0] += cf.a * dt;
-          hh[1] += cf.power.sliding * dt;
-          hh[2] += cf.power.normal_damping * dt;
-          hh[3] += cf.power.tangential_damping * dt;
-          hh[4] += cf.power.rolling * dt;
-          hh[5] =
-              std::clamp(std::floor(hits[h].q.z / d_.element_length), 0.0, double(d_.elements - 1));
-          loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
-                                  cf.power.tangential_damping + cf.power.rolling;
+        // Free the slots whose contact has ended. Their heat sums stay in the slot (same
+        // particle) and are handed over at the next thermal step.
+        for (int s = 0; s < kMeshSlots && drill_on; ++s) {
+          if (slot[s] < 0) continue;
+          bool live = false;
+          for (int h = 0; h < nh; ++h) live |= hits[h].tri == slot[s];
+          if (live) continue;
+          slot[s] = -1;
+          double* sh = &mesh_shear_[3 * (kMeshSlots * i + s)];
+          sh[0] = sh[1] = sh[2] = 0.0;
         }
-      }
-      if (fx != 0.0 || fy != 0.0 || fz != 0.0 || tx != 0.0 || ty != 0.0 || tz != 0.0) {
-        p_.fx[i] += fx;
-        p_.fy[i] += fy;
-        p_.fz[i] += fz;
-        p_.tx[i] += tx;
-        p_.ty[i] += ty;
-        p_.tz[i] += tz;
+        for (int h = 0; h < nh; ++h) {
+          int s = -1;
+          for (int q = 0; q < kMeshSlots; ++q)
+            if (slot[q] == hits[h].tri) s = q;
+          if (s < 0)
+            for (int q = 0; q < kMeshSlots && s < 0; ++q)
+              if (slot[q] < 0) s = q;
+          if (s < 0) continue;
+          slot[s] = hits[h].tri;
+          const std::size_t us = kMeshSlots * i + static_cast<std::size_t>(s);
+          // Body-frame normal and contact point back to the world frame.
+          const Vec3 dl =
+              (1.0 / hits[h].d) * (Vec3{ca * (xi - ax) - sa * (yi - ay),
+                                        sa * (xi - ax) + ca * (yi - ay), zi - ds.tip_z} -
+                                   hits[h].q);
+          const double nx = ca * dl.x + sa * dl.y, ny = -sa * dl.x + ca * dl.y, nz = dl.z;
+          const double qx = ca * hits[h].q.x + sa * hits[h].q.y + ax;
+          const double qy = -sa * hits[h].q.x + ca * hits[h].q.y + ay;
+          // Drill surface velocity at q: ω = (0, 0, −om), feed along −z.
+          const double vdx = om * (qy - ay), vdy = -om * (qx - ax), vdz = -feed;
+          const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny) - vdx;
+          const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz) - vdy;
+          const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx) - vdz;
+          // Rolling resistance acts on the spin relative to the drill (ω_drill = −om ẑ), or,
+          // as LIGGGHTS 3.8 does for moving meshes, on the particle's own spin.
+          hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
+                               wzi + om_roll, dt, &mesh_shear_[3 * us], cf, mob);
+          fx += cf.fx;
+          fy += cf.fy;
+          fz += cf.fz;
+          tx += -ri * cf.cx + cf.mx;
+          ty += -ri * cf.cy + cf.my;
+          tz += -ri * cf.cz + cf.mz;
+          loc.drill_force_z -= cf.fz;
+          // Torque on the particles about the axis, along −z (the rotation sense): the moment
+          // of the contact force, plus the rolling couple the drill exerts (M on the particle,
+          // −M on the drill). The drive power is F·v_drill + M·ω_drill, ω_drill = −om ẑ.
+          loc.drill_torque -= (qx - ax) * cf.fy - (qy - ay) * cf.fx + cf.mz;
+          loc.drill_couple_torque -= cf.mz;
+          loc.drill_power += cf.fx * vdx + cf.fy * vdy + cf.fz * vdz - om * cf.mz;
+          ++loc.drill_contacts;
+          if constexpr (kHeat) {
+            double* hh = &mesh_heat_[6 * us];
+            hh[0] += cf.a * dt;
+            hh[1] += cf.power.sliding * dt;
+            hh[2] += cf.power.normal_damping * dt;
+            hh[3] += cf.power.tangential_damping * dt;
+            hh[4] += cf.power.rolling * dt;
+            hh[5] = std::clamp(std::floor(hits[h].q.z / d_.element_length), 0.0,
+                               double(d_.elements - 1));
+            loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
+                                    cf.power.tangential_damping + cf.power.rolling;
+          }
+        }
+        if (fx != 0.0 || fy != 0.0 || fz != 0.0 || tx != 0.0 || ty != 0.0 || tz != 0.0) {
+          p_.fx[i] += fx;
+          p_.fy[i] += fy;
+          p_.fz[i] += fz;
+          p_.tx[i] += tx;
+          p_.ty[i] += ty;
+          p_.tz[i] += tz;
+        }
       }
     }
-    StepTotals& ts = tsum_[static_cast<std::size_t>(t)];
-    ts.drill_force_z = loc.drill_force_z;
-    ts.drill_torque = loc.drill_torque;
-    ts.drill_couple_torque = loc.drill_couple_torque;
-    ts.drill_power = loc.drill_power;
-    ts.drill_contacts = loc.drill_contacts;
-    ts.wall_contacts = loc.wall_contacts;
-    ts.dissipated_power += loc.dissipated_power;
+  }
+  StepTotals tot;
+  for (const StepTotals& c : body_chunks_) {
+    tot.drill_force_z += c.drill_force_z;
+    tot.drill_torque += c.drill_torque;
+    tot.drill_couple_torque += c.drill_couple_torque;
+    tot.drill_power += c.drill_power;
+    tot.drill_contacts += c.drill_contacts;
+    tot.wall_contacts += c.wall_contacts;
+    tot.dissipated_power += c.dissipated_power;
+  }
+  for (std::size_t u = 0; u < tsum_.size(); ++u) {
+    StepTotals& ts = tsum_[u];
+    const bool first = u == 0;
+    ts.drill_force_z = first ? tot.drill_force_z : 0.0;
+    ts.drill_torque = first ? tot.drill_torque : 0.0;
+    ts.drill_couple_torque = first ? tot.drill_couple_torque : 0.0;
+    ts.drill_power = first ? tot.drill_power : 0.0;
+    ts.drill_contacts = first ? tot.drill_contacts : 0;
+    ts.wall_contacts = first ? tot.wall_contacts : 0;
+    if (first) ts.dissipated_power += tot.dissipated_power;
   }
 }
 

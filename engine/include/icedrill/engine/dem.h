@@ -177,6 +177,7 @@ class Dem {
   std::vector<double> tbuf_;
   std::vector<double> pos_, vel_;  // packed x,y,z,r and v,ω for the pair loop
   std::vector<StepTotals> tsum_;
+  std::vector<StepTotals> body_chunks_;  // body_forces: totals per chunk of candidates
   // Heat bookkeeping over the thermal step.
   double drive_work_ = 0.0, torque_omega_ = 0.0, omega_sum_ = 0.0;
   std::int64_t heat_steps_ = 0;
