@@ -245,7 +245,9 @@ void Dem::precompute_pairs() {
   const std::size_t n = p_.size();
   nb_reff_.resize(nb_j_.size());
   nb_sqm_.resize(nb_j_.size());
-  for (std::size_t i = 0; i + 1 < nb_start_.size() && i < n; ++i)
+  const std::size_t rows = nb_start_.empty() ? 0 : std::min(n, nb_start_.size() - 1);
+#pragma omp parallel for num_threads(s_.threads) schedule(static)
+  for (std::size_t i = 0; i < rows; ++i)
     for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(nb_j_[k]);
       const double ri = p_.radius[i], rj = p_.radius[j], mi = p_.mass[i], mj = p_.mass[j];
@@ -452,30 +454,42 @@ void Dem::build_lists() {
   const std::size_t m = nbj.size();
   std::vector<double> shear(3 * m, 0.0), heat(s_.accumulate_heat ? 5 * m : 0, 0.0);
   if (!nb_start_.empty() && nb_start_.size() == n + 1) {
-    for (std::size_t i = 0; i < n; ++i) {
-      std::int32_t ko = nb_start_[i], kn = start[i];
-      const std::int32_t eo = nb_start_[i + 1], en = start[i + 1];
-      while (ko < eo) {
-        const std::size_t uo = static_cast<std::size_t>(ko);
-        const bool has_heat = s_.accumulate_heat && nonzero5(&nb_heat_[5 * uo]);
-        if (!has_heat && !nonzero3(&nb_shear_[3 * uo])) {
+    // Rows are independent: contiguous ranges per thread, the spilled heat of each range kept
+    // apart and appended in range order (the order of a serial pass).
+    const int T = s_.threads;
+    std::vector<std::vector<PairExchange>> spill(static_cast<std::size_t>(T));
+#pragma omp parallel num_threads(T)
+    {
+      const int t = omp_get_thread_num();
+      auto& out = spill[static_cast<std::size_t>(t)];
+      const std::size_t i0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(T),
+                        i1 = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T);
+      for (std::size_t i = i0; i < i1; ++i) {
+        std::int32_t ko = nb_start_[i], kn = start[i];
+        const std::int32_t eo = nb_start_[i + 1], en = start[i + 1];
+        while (ko < eo) {
+          const std::size_t uo = static_cast<std::size_t>(ko);
+          const bool has_heat = s_.accumulate_heat && nonzero5(&nb_heat_[5 * uo]);
+          if (!has_heat && !nonzero3(&nb_shear_[3 * uo])) {
+            ++ko;
+            continue;
+          }
+          while (kn < en && nbj[static_cast<std::size_t>(kn)] < nb_j_[uo]) ++kn;
+          if (kn < en && nbj[static_cast<std::size_t>(kn)] == nb_j_[uo]) {
+            const std::size_t un = static_cast<std::size_t>(kn);
+            for (int d = 0; d < 3; ++d) shear[3 * un + d] = nb_shear_[3 * uo + d];
+            if (s_.accumulate_heat)
+              for (int d = 0; d < 5; ++d) heat[5 * un + d] = nb_heat_[5 * uo + d];
+          } else if (has_heat) {
+            const double* h = &nb_heat_[5 * uo];
+            out.push_back({static_cast<std::int32_t>(i), nb_j_[uo], h[0], h[1] + h[2] + h[3] + h[4],
+                           h[1], h[2], h[3], h[4]});
+          }
           ++ko;
-          continue;
         }
-        while (kn < en && nbj[static_cast<std::size_t>(kn)] < nb_j_[uo]) ++kn;
-        if (kn < en && nbj[static_cast<std::size_t>(kn)] == nb_j_[uo]) {
-          const std::size_t un = static_cast<std::size_t>(kn);
-          for (int d = 0; d < 3; ++d) shear[3 * un + d] = nb_shear_[3 * uo + d];
-          if (s_.accumulate_heat)
-            for (int d = 0; d < 5; ++d) heat[5 * un + d] = nb_heat_[5 * uo + d];
-        } else if (has_heat) {
-          const double* h = &nb_heat_[5 * uo];
-          spilled_.push_back({static_cast<std::int32_t>(i), nb_j_[uo], h[0],
-                              h[1] + h[2] + h[3] + h[4], h[1], h[2], h[3], h[4]});
-        }
-        ++ko;
       }
     }
+    for (const auto& v : spill) spilled_.insert(spilled_.end(), v.begin(), v.end());
   }
   nb_start_ = std::move(start);
   nb_j_ = std::move(nbj);
