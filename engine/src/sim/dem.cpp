@@ -949,10 +949,9 @@ void Dem::body_forces() {
 }
 
 void Dem::compute_forces(bool book_heat) {
-  // Forces on frozen particles stay zero (set_frozen clears them).
-  const auto na = static_cast<std::ptrdiff_t>(na_);
-  for (auto* v : {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz})
-    std::fill(v->begin(), v->begin() + na, 0.0);
+  // Forces on frozen particles stay zero (set_frozen clears them). Those of the free prefix
+  // need no clearing: pair_forces assigns them (the sum of the thread buffers), and
+  // body_forces adds to that.
   // Only a step books heat: forces evaluated outside one (construction, freezing, a reset)
   // span no time.
   if (s_.accumulate_heat && book_heat) {
