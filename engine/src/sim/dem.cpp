@@ -545,11 +545,11 @@ void Dem::pair_forces() {
   const double* __restrict imass = p_.inv_mass.data();
   const std::int64_t total = start[n];
   constexpr std::int64_t kAhead = 12;
+  buffer_rows_.resize(static_cast<std::size_t>(T));
 #pragma omp parallel num_threads(T)
   {
     const int t = omp_get_thread_num();
     double* __restrict f = tbuf_.data() + std::size_t(t) * 6 * n;
-    std::fill(f, f + 6 * na, 0.0);
     // Split by list entries so that threads get equal work; the split depends only on the
     // list, so a fixed thread count always sums in the same order.
     const std::int64_t e0 = total * t / T, e1 = total * (t + 1) / T;
@@ -559,6 +559,16 @@ void Dem::pair_forces() {
         t == T - 1
             ? n
             : static_cast<std::size_t>(std::upper_bound(start, start + n + 1, e1) - start - 1);
+    // The buffer rows this thread can touch: its own particles and their partners (j > i,
+    // the last of a sorted row the largest). Only those are cleared and summed.
+    std::size_t hi = i1;
+    for (std::size_t i = i0; i < i1; ++i)
+      if (start[i + 1] > start[i])
+        hi = std::max(hi, static_cast<std::size_t>(nbj[start[i + 1] - 1]) + 1);
+    hi = std::min(hi, na);
+    const std::size_t lo = std::min(i0, hi);
+    buffer_rows_[static_cast<std::size_t>(t)] = {lo, hi};
+    std::fill(f + 6 * lo, f + 6 * hi, 0.0);
     std::int64_t contacts = 0;
     double dissipated = 0.0;
     // Dissipated power only where the heat side turns it into friction heat.
@@ -690,6 +700,8 @@ void Dem::pair_forces() {
     for (std::size_t q = q0; q < q1; ++q) {
       double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
       for (int u = 0; u < T; ++u) {
+        const auto [ulo, uhi] = buffer_rows_[static_cast<std::size_t>(u)];
+        if (q < ulo || q >= uhi) continue;  // a row that thread never touched
         const double* buf = tbuf_.data() + (std::size_t(u) * n + q) * 6;
         a0 += buf[0];
         a1 += buf[1];

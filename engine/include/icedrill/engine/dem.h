@@ -10,6 +10,7 @@
 #include <functional>
 #include <iosfwd>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "icedrill/engine/drill_motion.h"
@@ -175,6 +176,7 @@ class Dem {
   std::vector<PairExchange> spilled_;   // heat of pairs that left the list mid-step
   // Per-thread force buffers (threads > 1) and per-thread totals.
   std::vector<double> tbuf_;
+  std::vector<std::pair<std::size_t, std::size_t>> buffer_rows_;  // rows each thread's buffer uses
   std::vector<double> pos_, vel_;  // packed x,y,z,r and v,ω for the pair loop
   std::vector<StepTotals> tsum_;
   std::vector<StepTotals> body_chunks_;  // body_forces: totals per chunk of candidates
