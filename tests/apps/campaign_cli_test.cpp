@@ -177,7 +177,8 @@ TEST(CampaignCli, KilledRunContinuesFromItsCheckpoint) {
     std::this_thread::sleep_for(std::chrono::microseconds(int(rng.uniform(0, 20000))));
     ::kill(pid, SIGKILL);
     ::waitpid(pid, &status, 0);
-    caught = WIFSIGNALED(status) && fs::exists(ckpt) && !fs::exists(c.dir / "killed" / "runs" / "run-000.json");
+    caught = WIFSIGNALED(status) && fs::exists(ckpt) &&
+             !fs::exists(c.dir / "killed" / "runs" / "run-000.json");
   }
   ASSERT_TRUE(caught) << "no attempt was killed between a checkpoint and the end of the run";
   auto stale_files = [&] {

@@ -75,7 +75,8 @@ GroupResult EngineRunner::run(const GroupSpec& spec) {
     const fs::path h5(spec.h5_path);
     const std::string stale = h5.filename().string() + ".tmp.";
     std::error_code ec;
-    for (const auto& e : fs::directory_iterator(h5.parent_path().empty() ? "." : h5.parent_path(), ec))
+    for (const auto& e :
+         fs::directory_iterator(h5.parent_path().empty() ? "." : h5.parent_path(), ec))
       if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove(e.path(), ec);
   }
   if (fs::exists(opt.checkpoint_path)) {

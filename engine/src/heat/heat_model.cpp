@@ -383,8 +383,9 @@ class HeatModelImpl final : public HeatModel {
     std::uint64_t magic = 0;
     read_pod(in, magic);
     if (magic != kHeatStateMagic)
-      throw core::InputError("the checkpoint holds no heat state (written without heat or by "
-                             "an older icedrill)");
+      throw core::InputError(
+          "the checkpoint holds no heat state (written without heat or by "
+          "an older icedrill)");
     int n = 0, lanes = 0, elements = 0;
     std::int32_t terms = 0;
     read_pod(in, n);
@@ -435,11 +436,21 @@ class HeatModelImpl final : public HeatModel {
 
   // The fields a checkpoint carries (the per-step scratch d_* is not state).
   std::vector<LaneField*> fields() {
-    return {&st_.energy,       &st_.temperature,       &st_.capacity,
-            &st_.conductivity, &st_.specific_heat,     &st_.ice,
-            &st_.drill_energy, &st_.drill_temperature, &st_.drill_capacity,
-            &st_.drill_conductivity, &st_.drill_specific_heat, &energy0_,
-            &drill_energy0_,   &ice0_,                 &peak_,
+    return {&st_.energy,
+            &st_.temperature,
+            &st_.capacity,
+            &st_.conductivity,
+            &st_.specific_heat,
+            &st_.ice,
+            &st_.drill_energy,
+            &st_.drill_temperature,
+            &st_.drill_capacity,
+            &st_.drill_conductivity,
+            &st_.drill_specific_heat,
+            &energy0_,
+            &drill_energy0_,
+            &ice0_,
+            &peak_,
             &t_init_};
   }
   std::vector<const LaneField*> fields() const {
@@ -458,7 +469,8 @@ class HeatModelImpl final : public HeatModel {
     binio::read_pod(in, cols);
     if (rows != f.rows() || cols != f.cols())
       throw core::InputError("the checkpoint's heat state is corrupt (a field of another shape)");
-    in.read(reinterpret_cast<char*>(f.data()), static_cast<std::streamsize>(f.size() * sizeof(double)));
+    in.read(reinterpret_cast<char*>(f.data()),
+            static_cast<std::streamsize>(f.size() * sizeof(double)));
     if (!in) throw core::InputError("checkpoint is truncated");
   }
   static void write_row(std::ostream& o, const LaneRow& r) {

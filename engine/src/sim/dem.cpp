@@ -938,15 +938,7 @@ void Dem::body_forces() {
     }
   }
   StepTotals tot;
-  for (const StepTotals& c : body_chunks_) {
-    tot.drill_force_z += c.drill_force_z;
-    tot.drill_torque += c.drill_torque;
-    tot.drill_couple_torque += c.drill_couple_torque;
-    tot.drill_power += c.drill_power;
-    tot.drill_contacts += c.drill_contacts;
-    tot.wall_contacts += c.wall_contacts;
-    tot.dissipated_power += c.dissipated_power;
-  }
+  for (const StepTotals& c : body_chunks_) tot += c;  // chunk order
   for (std::size_t u = 0; u < tsum_.size(); ++u) {
     StepTotals& ts = tsum_[u];
     const bool first = u == 0;
@@ -974,16 +966,7 @@ void Dem::compute_forces(bool book_heat) {
     body_forces<false>();
   }
   StepTotals tot;
-  for (const StepTotals& ts : tsum_) {  // thread order: deterministic
-    tot.drill_force_z += ts.drill_force_z;
-    tot.drill_torque += ts.drill_torque;
-    tot.drill_couple_torque += ts.drill_couple_torque;
-    tot.drill_power += ts.drill_power;
-    tot.pair_contacts += ts.pair_contacts;
-    tot.drill_contacts += ts.drill_contacts;
-    tot.wall_contacts += ts.wall_contacts;
-    tot.dissipated_power += ts.dissipated_power;
-  }
+  for (const StepTotals& ts : tsum_) tot += ts;  // thread order: deterministic
   totals_ = tot;
 }
 

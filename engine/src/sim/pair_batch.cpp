@@ -27,8 +27,7 @@ template <bool kArea, bool kPower>
     const double vrx = b.dvx[c] - (cwy * nz - cwz * ny);
     const double vry = b.dvy[c] - (cwz * nx - cwx * nz);
     const double vrz = b.dvz[c] - (cwx * ny - cwy * nx);
-    const double wrx = b.wxi[c] - b.wxj[c], wry = b.wyi[c] - b.wyj[c],
-                 wrz = b.wzi[c] - b.wzj[c];
+    const double wrx = b.wxi[c] - b.wxj[c], wry = b.wyi[c] - b.wyj[c], wrz = b.wzi[c] - b.wzj[c];
     const double r_eff = b.reff[c], sm = b.sqm[c];
 
     const double sq = std::sqrt(r_eff * delta);
@@ -106,9 +105,9 @@ template <bool kArea, bool kPower>
 
 // Where GCC can build them, clones for AVX2+FMA and AVX-512 CPUs are chosen at load time;
 // elsewhere the portable build runs.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    !defined(ICEDRILL_NO_CLONES)
-#define ICEDRILL_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(ICEDRILL_NO_CLONES)
+#define ICEDRILL_CLONES \
+  __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
 #else
 #define ICEDRILL_CLONES
 #endif
@@ -131,9 +130,15 @@ static void batch_forces_power(PairBatch& b, int m, const PairConstants& pc, dou
 void pair_batch_forces(PairBatch& b, int m, const PairConstants& pc, double dt,
                        BatchExtras extras) {
   switch (extras) {
-    case BatchExtras::kNone: batch_forces(b, m, pc, dt); break;
-    case BatchExtras::kArea: batch_forces_area(b, m, pc, dt); break;
-    case BatchExtras::kAreaAndPower: batch_forces_power(b, m, pc, dt); break;
+    case BatchExtras::kNone:
+      batch_forces(b, m, pc, dt);
+      break;
+    case BatchExtras::kArea:
+      batch_forces_area(b, m, pc, dt);
+      break;
+    case BatchExtras::kAreaAndPower:
+      batch_forces_power(b, m, pc, dt);
+      break;
   }
 }
 

@@ -20,20 +20,20 @@ inline constexpr int kPairBatch = 64;
 struct alignas(64) PairBatch {
   static constexpr int N = kPairBatch;
   // Filled by the caller for each touching pair b (i < j in the list).
-  std::int32_t k[N], i[N], j[N];  // list entry and the two particles
-  double dx[N], dy[N], dz[N];     // x_i − x_j
-  double r2[N];                   // |x_i − x_j|²
-  double ri[N], rj[N];            // radii
-  double dvx[N], dvy[N], dvz[N];  // v_i − v_j
+  std::int32_t k[N], i[N], j[N];                          // list entry and the two particles
+  double dx[N], dy[N], dz[N];                             // x_i − x_j
+  double r2[N];                                           // |x_i − x_j|²
+  double ri[N], rj[N];                                    // radii
+  double dvx[N], dvy[N], dvz[N];                          // v_i − v_j
   double wxi[N], wyi[N], wzi[N], wxj[N], wyj[N], wzj[N];  // spins
-  double reff[N], sqm[N];         // R* and sqrt(m*)
-  double sx[N], sy[N], sz[N];     // tangential history in; the new one out
-  double mob_n[N], mob_t[N], mob_r[N];  // mobilities (read only with power)
+  double reff[N], sqm[N];                                 // R* and sqrt(m*)
+  double sx[N], sy[N], sz[N];                             // tangential history in; the new one out
+  double mob_n[N], mob_t[N], mob_r[N];                    // mobilities (read only with power)
   // Results.
-  double fx[N], fy[N], fz[N];     // force on i (j gets −f)
-  double tix[N], tiy[N], tiz[N];  // torque on i
-  double tjx[N], tjy[N], tjz[N];  // torque on j
-  double a[N];                    // elastic contact radius sqrt(R* δ)
+  double fx[N], fy[N], fz[N];                            // force on i (j gets −f)
+  double tix[N], tiy[N], tiz[N];                         // torque on i
+  double tjx[N], tjy[N], tjz[N];                         // torque on j
+  double a[N];                                           // elastic contact radius sqrt(R* δ)
   double p_slide[N], p_ndamp[N], p_tdamp[N], p_roll[N];  // dissipated power by channel
 };
 

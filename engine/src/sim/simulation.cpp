@@ -223,8 +223,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
 #ifdef ICEDRILL_HAVE_HEAT_MODEL
   if (heat_model) contact_power = heat_model->needs_contact_power();
 #endif
-  Dem dem = make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on,
-                     contact_power);
+  Dem dem =
+      make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on, contact_power);
   if (sc.bed.start_at_rest) dem.reset_at_rest();
   const std::vector<std::uint8_t> mask = far_field_mask(sc, dem.particles(), bed_top);
   // The heat side follows every re-ordering, including the one that puts frozen particles
@@ -273,7 +273,6 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   }
 #endif
 
-
   std::unique_ptr<RunFileWriter> file;
   if (!opt.output.empty()) {
     file = std::make_unique<RunFileWriter>(opt.output);
@@ -316,7 +315,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
 #endif
     save_checkpoint(ckpt_path, sc, dem, rec, bed_top, heat_on ? &hs : nullptr);
     if (opt.on_checkpoint) opt.on_checkpoint(dem.time(), t_end);
-  };  const std::int64_t first = dem.step_count();
+  };
+  const std::int64_t first = dem.step_count();
   const std::size_t n = dem.particles().size();
   sum.particles = n;
   sum.heat = heat_on;

@@ -34,8 +34,7 @@ std::string bed_cache_key(const Scenario& sc);
 PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress);
 // A Dem over a bed state with the scenario's container and an optional drill.
 Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSettings drill,
-             bool accumulate_heat,
-             bool accumulate_power = true);
+             bool accumulate_heat, bool accumulate_power = true);
 ContainerSettings container_of(const Scenario& sc);
 
 }  // namespace icedrill::engine

@@ -64,6 +64,18 @@ struct StepTotals {
   double drill_power = 0.0;          // Σ F·v at the drill's contacts (drive power) [W]
   std::int64_t pair_contacts = 0, drill_contacts = 0, wall_contacts = 0;
   double dissipated_power = 0.0;  // all channels, all contacts [W] (only with heat on)
+
+  StepTotals& operator+=(const StepTotals& o) {
+    drill_force_z += o.drill_force_z;
+    drill_torque += o.drill_torque;
+    drill_couple_torque += o.drill_couple_torque;
+    drill_power += o.drill_power;
+    pair_contacts += o.pair_contacts;
+    drill_contacts += o.drill_contacts;
+    wall_contacts += o.wall_contacts;
+    dissipated_power += o.dissipated_power;
+    return *this;
+  }
 };
 
 class Dem {
