@@ -56,6 +56,38 @@ TEST(Freeze, FrozenParticlesGoLastStayPutAndCarryTheFreeOnes) {
   EXPECT_GT(dem.totals().pair_contacts, 0);
 }
 
+// Thawing: the upper frozen sphere is freed (and goes before the frozen one), the lower stays
+// put, and the column keeps standing on it.
+TEST(Freeze, ThawFreesOnlyWhatIsAboveTheLimit) {
+  const Material m{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
+  const double r = 0.001;
+  DemSettings s;
+  s.dt = 0.1 * rayleigh_time(r, m);
+  s.gravity = 9.81;
+  ContainerSettings c;
+  c.cylinder = false;
+  Dem dem(column(4, r), m, m, DampingModel::kCalibrated, s, c, DrillSettings{});
+  std::vector<std::uint8_t> mask(4, 0);
+  mask[0] = mask[1] = 1;
+  dem.set_frozen(mask);
+  dem.run(2000);
+  const Particles& p = dem.particles();
+  EXPECT_EQ(dem.thaw(1e9, 1e9), 0u);  // nothing is that high: no change
+  // The second sphere's centre is at ≈ 3r, the first's at ≈ r.
+  ASSERT_EQ(dem.thaw(2.0 * r, 1.0), 1u);
+  std::size_t frozen = 0;
+  for (std::size_t i = 0; i < 4; ++i) frozen += p.frozen[i];
+  ASSERT_EQ(frozen, 1u);
+  EXPECT_EQ(p.frozen[3], 1);  // the frozen one is last
+  EXPECT_LT(p.z[3], 2.0 * r);
+  const double z_low = p.z[3];
+  dem.run(20000);
+  EXPECT_EQ(p.z[3], z_low);
+  double low_free = 1e9;
+  for (std::size_t i = 0; i < 3; ++i) low_free = std::min(low_free, p.z[i]);
+  EXPECT_NEAR(low_free - z_low, 2 * r, 0.01 * r);
+}
+
 TEST(Freeze, FrozenContactsStillReachTheHeatSide) {
   const Material m{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
   const double r = 0.001;

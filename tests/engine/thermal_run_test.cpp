@@ -207,6 +207,45 @@ TEST(ThermalRun, RestartContinuesBitForBit) {
 }
 
 // A checkpoint cut short is refused with exit code 2 and no output written.
+// A frozen far field that follows the bit (bed.freeze.follow_drill): more is frozen at the
+// start than under the deepest bit position, particles thaw as the bit comes near, every
+// lane's ledger still closes, and a restart across the thawing continues bit for bit.
+TEST(ThermalRun, FrozenFieldThatFollowsTheBitThawsAndRestartsBitForBit) {
+  const auto dir = icedrill::testing::temp_dir("heat-follow");
+  core::Json doc = hot_doc((dir / "cache").string());
+  doc["heat"]["thermal_dt_s"] = 0.0005;
+  doc["bed"]["freeze"] = {{"enabled", true}, {"below_mm", 3.0}, {"follow_drill", true}};
+  core::Json fixed = doc;
+  fixed["bed"]["freeze"]["follow_drill"] = false;
+  const Scenario sc = parse_scenario(doc, "follow.json");
+  RunOptions whole;
+  whole.output = (dir / "whole.h5").string();
+  const RunSummary a = run_simulation(sc, whole);
+  const RunSummary f = run(fixed);
+  EXPECT_GT(a.frozen, f.frozen);
+  EXPECT_GT(a.thawed, 0u);
+  EXPECT_LE(a.thawed, a.frozen);
+  EXPECT_EQ(f.thawed, 0u);
+  ASSERT_TRUE(a.heat);
+  EXPECT_LT(std::abs(lane(a, 0)["energy_balance_relative_error"].get<double>()), 1e-9);
+  EXPECT_GT(lane(a, 0)["sample_peak_temperature_c"].get<double>(), -180.0 + 20.0);
+
+  RunOptions first;
+  first.output = (dir / "first.h5").string();
+  first.stop_time = 0.0123;
+  first.checkpoint_at = 0.0101;
+  first.checkpoint_path = (dir / "mid.ckpt").string();
+  const RunSummary a1 = run_simulation(sc, first);
+  RunOptions rest;
+  rest.output = (dir / "rest.h5").string();
+  rest.restart = first.checkpoint_path;
+  const RunSummary b = run_simulation(sc, rest);
+  EXPECT_GT(a1.thawed, 0u);
+  EXPECT_GT(b.thawed, 0u);  // thawing goes on after the restart
+  EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
+  EXPECT_EQ(a.heat_summary.dump(), b.heat_summary.dump());
+}
+
 TEST(ThermalRun, TruncatedHeatCheckpointIsRefused) {
   const auto dir = icedrill::testing::temp_dir("heat-restart-bad");
   const Scenario sc = parse_scenario(hot_doc((dir / "cache").string()), "hot.json");

@@ -236,13 +236,16 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   sc.bed.start_at_rest = bed.boolean("start_at_rest", false);
   sc.bed.cache_dir = bed.text("cache_dir", ".icedrill-cache");
   const Section fr = bed.child("freeze");
-  fr.known({"enabled", "radius_mm", "below_mm"});
+  fr.known({"enabled", "radius_mm", "below_mm", "follow_drill"});
   sc.bed.freeze = fr.boolean("enabled", false);
   // Defaults from bench/README.md: a frozen ring around a 25 mm auger in the 45 mm bucket
   // acts as a rigid rough wall and multiplies the torque; 35 mm of free bed under the
   // deepest bit position keeps it within the noise of the unfrozen run.
   sc.bed.freeze_radius = kMm * fr.number("radius_mm", 1000.0, 0.0, 1e6);
   sc.bed.freeze_below = kMm * fr.number("below_mm", 35.0, 0.0, 1e6);
+  // Frozen particles thaw as the bit comes within below_mm of them (issue 4: the far field
+  // below the bit is most of a deep bed early in a run).
+  sc.bed.freeze_follow = fr.boolean("follow_drill", false);
 
   // --- drill
   const Section dr = root.child("drill");

@@ -150,6 +150,20 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
   compute_forces();
 }
 
+std::size_t Dem::thaw(double z_min, double radius) {
+  std::size_t freed = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (p_.frozen[i] && p_.z[i] >= z_min && std::hypot(p_.x[i], p_.y[i]) <= radius) {
+      p_.frozen[i] = 0;
+      ++freed;
+    }
+  if (freed == 0) return 0;
+  // The freed particles join the free prefix; contacts among frozen ones are found anew.
+  reorder();
+  find_static_contacts();
+  return freed;
+}
+
 void Dem::find_body_candidates() {
   // Particles that can touch the container or the drill before the next list build: a
   // particle moves less than skin/2 between builds, and the drill's axis is fixed, so one

@@ -45,6 +45,7 @@ core::Json RunSummary::to_json() const {
       {"bed_from_cache", bed_from_cache},
       {"bed_top_mm", bed_top * 1e3},
       {"frozen_particles", frozen},
+      {"thawed_particles", thawed},
       {"heat", heat}};
   if (!heat_summary.is_null()) j["lanes"] = heat_summary;  // issue 5: one entry per lane
   return j;
@@ -79,12 +80,15 @@ DrillSettings drill_settings(const Scenario& sc, double bed_top) {
 std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p, double bed_top) {
   std::vector<std::uint8_t> m(p.size(), 0);
   if (!sc.bed.freeze) return m;
+  // From the deepest bit position, or, when the frozen region follows the bit, from where it
+  // starts (the run thaws particles as it descends).
   double deepest = bed_top + sc.drill.start_gap;
   double z = deepest;
-  for (const MotionPhase& ph : sc.phases) {
-    z -= ph.feed_speed * ph.duration;
-    deepest = std::min(deepest, z);
-  }
+  if (!sc.bed.freeze_follow)
+    for (const MotionPhase& ph : sc.phases) {
+      z -= ph.feed_speed * ph.duration;
+      deepest = std::min(deepest, z);
+    }
   for (std::size_t i = 0; i < p.size(); ++i)
     m[i] =
         std::hypot(p.x[i], p.y[i]) > sc.bed.freeze_radius || p.z[i] < deepest - sc.bed.freeze_below;
@@ -235,7 +239,6 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
         [hm = heat_model.get()](std::span<const std::int32_t> m) { hm->permute(m); });
 #endif
   if (sc.bed.freeze) dem.set_frozen(mask);
-  for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
 
   Recorder rec;
   // A heat run restarts only from a checkpoint with the heat model's state (written at the
@@ -245,6 +248,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   bool restart_heat = false;
   if (!opt.restart.empty())
     restart_heat = load_checkpoint(opt.restart, sc, dem, rec, bed_top, heat_state);
+  // Frozen at the start of this invocation (a restart's come from its checkpoint).
+  for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
   if (!opt.restart.empty() && heat_on && !restart_heat)
     throw core::InputError("--restart '" + opt.restart + "' holds no heat state", sc.source,
                            "it was written at a runaway stop or by an older icedrill: run this "
@@ -409,6 +414,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const double cpu0 = cpu_now();
   const std::int64_t rebuilds0 = dem.rebuilds();
   bool ckpt_due = false;
+  const bool follow = sc.bed.freeze && sc.bed.freeze_follow;
+  bool thaw_due = false;
   for (std::int64_t k = first; k < total_steps; ++k) {
     dem.step();
     const StepTotals& tt = dem.totals();
@@ -433,6 +440,15 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
         extra << static_cast<double>(s - first) / std::max(el, 1e-9) << " steps/s";
         bar.update(dem.time(), extra.str());
       }
+    }
+    // A frozen far field that follows the bit: particles within freeze_below of the tip thaw,
+    // looked for every series interval, at the end of a thermal step (the heat side integrates
+    // the frozen contacts per thermal step) and before any checkpoint of the same step.
+    if (follow && s % every_series == 0) thaw_due = true;
+    if (thaw_due && (!hc || s % substeps == 0)) {
+      sum.thawed +=
+          dem.thaw(dem.drill_state().tip_z - sc.bed.freeze_below, sc.bed.freeze_radius);
+      thaw_due = false;
     }
     if (every_snap > 0 && (s % every_snap == 0 || s == total_steps)) snapshot();
     if (s == ckpt_step || (every_ckpt > 0 && s % every_ckpt == 0)) ckpt_due = true;

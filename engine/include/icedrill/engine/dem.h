@@ -116,6 +116,11 @@ class Dem {
   void reset_at_rest();
   // Freezes (1) or frees (0) particles; the neighbour list is rebuilt.
   void set_frozen(std::span<const std::uint8_t> frozen);
+  // Frees the frozen particles within `radius` of the z axis whose centre is at or above
+  // `z_min` (at rest, with no tangential history among themselves); re-orders and rebuilds
+  // when any is freed. Their force until the next step is zero (a frozen particle is at
+  // rest in a settled bed). Returns how many were freed.
+  std::size_t thaw(double z_min, double radius);
 
   // Hands over, and clears, everything accumulated for the heat side since the last call.
   void take_thermal(ThermalStepInput& out);

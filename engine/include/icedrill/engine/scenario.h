@@ -49,6 +49,7 @@ struct BedSpec {
   bool freeze = false;            // hold far-field particles still during drilling
   double freeze_radius = 0.0175;  // m from the axis; beyond it particles are frozen
   double freeze_below = 0.010;    // m below the final bit depth; deeper ones are frozen
+  bool freeze_follow = false;     // freeze_below counts from the bit's current depth instead
 };
 
 struct DrillSpec {

@@ -50,6 +50,7 @@ struct RunSummary {
   bool bed_from_cache = false;
   double bed_top = 0.0;
   std::size_t frozen = 0;
+  std::size_t thawed = 0;  // frozen particles freed as the bit came near (bed.freeze.follow_drill)
   bool heat = false;
   core::Json heat_summary;  // the heat side's per-lane results (null without heat)
   core::Json to_json() const;
