@@ -214,7 +214,7 @@ TEST(ThermalRun, FrozenFieldThatFollowsTheBitThawsAndRestartsBitForBit) {
   const auto dir = icedrill::testing::temp_dir("heat-follow");
   core::Json doc = hot_doc((dir / "cache").string());
   doc["heat"]["thermal_dt_s"] = 0.0005;
-  doc["bed"]["freeze"] = {{"enabled", true}, {"below_mm", 3.0}, {"follow_drill", true}};
+  doc["bed"]["freeze"] = {{"enabled", true}, {"below_mm", 4.0}, {"follow_drill", true}};
   core::Json fixed = doc;
   fixed["bed"]["freeze"]["follow_drill"] = false;
   const Scenario sc = parse_scenario(doc, "follow.json");
