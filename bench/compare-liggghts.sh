@@ -3,8 +3,9 @@
 # step count, one core each:
 #   (a) the settled reference bed (~18.7k spheres) at rest in the bucket with its walls;
 #   (b) the auger plunging into the same bed (40,000 steps, 18 mm), run by icedrill twice:
-#       as is, and with the far field frozen (bed.freeze), which counts for the speed only
-#       if its drill torque stays within 5 % of the unfrozen run's.
+#       as is, and with the far field frozen (bed.freeze: more than 35 mm below the bit,
+#       thawed as it descends), which counts for the speed only if its drill torque stays
+#       within 5 % of the unfrozen run's.
 # Both codes start from the bed that icedrill settled and exported as a LIGGGHTS data file
 # (velocities zero, no contact history). Prints physics checksums (mean coordination number,
 # total kinetic energy, drill torque in (b): the mean over the last 20,000 steps) with their
@@ -30,11 +31,13 @@ mkdir -p "$work"
 cd "$work"
 cp "$here"/liggghts/case_bed.json "$here"/liggghts/case_drill.json "$here"/liggghts/in.bed \
    "$here"/liggghts/in.drill .
-# (b) with the far field frozen: the same scenario plus bed.freeze (the bed cache ignores it).
+# (b) with the far field frozen: the same scenario plus bed.freeze (the bed cache ignores it),
+# everything more than 35 mm below the bit, thawed as the bit descends (follow_drill).
 python3 - <<'PY'
 import json
 d = json.load(open("case_drill.json"))
-d["bed"]["freeze"] = {"enabled": True, "radius_mm": 1000.0, "below_mm": 35.0}
+d["bed"]["freeze"] = {"enabled": True, "radius_mm": 1000.0, "below_mm": 35.0,
+                      "follow_drill": True}
 json.dump(d, open("case_drill_frozen.json", "w"), indent=1)
 PY
 
@@ -168,7 +171,8 @@ for case in cases:
         fr_cpu, fr_speedup = timing("bf", "loop_cpu_time_s")
         tqf, tqf_se = window_torque("bf", fr1["timestep_s"])
         relf = abs(tqf - tq) / abs(tq)
-        print(f"case (b) frozen far field: {fr1['frozen_particles']} of {n} particles frozen; "
+        print(f"case (b) frozen far field (following the bit): {fr1['frozen_particles']} of "
+              f"{n} particles frozen at the start, {fr1.get('thawed_particles', 0)} thawed; "
               f"torque {tqf:.6g} +- {tqf_se:.2g} vs {tq:.6g} unfrozen (rel.diff {100*relf:.2f}%, "
               f"{'within' if relf <= 0.05 else 'OUTSIDE'} 5%); loop CPU s {fr_cpu:.3f}, "
               f"2-thread speed-up {fr_speedup:.2f}x")
