@@ -18,19 +18,25 @@ Particles column(int n, double r) {
   return p;
 }
 
-TEST(Freeze, FrozenParticlesGoLastStayPutAndCarryTheFreeOnes) {
+// Four spheres of radius r standing on the floor under gravity, the two lowest (ids 0 and 1)
+// frozen.
+constexpr double r = 0.001;
+Dem column_on_two_frozen() {
   const Material m{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
-  const double r = 0.001;
   DemSettings s;
   s.dt = 0.1 * rayleigh_time(r, m);
   s.gravity = 9.81;
   ContainerSettings c;
   c.cylinder = false;
   Dem dem(column(4, r), m, m, DampingModel::kCalibrated, s, c, DrillSettings{});
-  // Freeze the two lowest spheres (ids 0 and 1).
   std::vector<std::uint8_t> mask(4, 0);
   mask[0] = mask[1] = 1;
   dem.set_frozen(mask);
+  return dem;
+}
+
+TEST(Freeze, FrozenParticlesGoLastStayPutAndCarryTheFreeOnes) {
+  Dem dem = column_on_two_frozen();
   const Particles& p = dem.particles();
   // Free particles first, frozen ones last.
   ASSERT_EQ(p.frozen[0] + p.frozen[1], 0);
@@ -59,17 +65,7 @@ TEST(Freeze, FrozenParticlesGoLastStayPutAndCarryTheFreeOnes) {
 // Thawing: the upper frozen sphere is freed (and goes before the frozen one), the lower stays
 // put, and the column keeps standing on it.
 TEST(Freeze, ThawFreesOnlyWhatIsAboveTheLimit) {
-  const Material m{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
-  const double r = 0.001;
-  DemSettings s;
-  s.dt = 0.1 * rayleigh_time(r, m);
-  s.gravity = 9.81;
-  ContainerSettings c;
-  c.cylinder = false;
-  Dem dem(column(4, r), m, m, DampingModel::kCalibrated, s, c, DrillSettings{});
-  std::vector<std::uint8_t> mask(4, 0);
-  mask[0] = mask[1] = 1;
-  dem.set_frozen(mask);
+  Dem dem = column_on_two_frozen();
   dem.run(2000);
   const Particles& p = dem.particles();
   EXPECT_EQ(dem.thaw(1e9, 1e9), 0u);  // nothing is that high: no change
@@ -90,7 +86,6 @@ TEST(Freeze, ThawFreesOnlyWhatIsAboveTheLimit) {
 
 TEST(Freeze, FrozenContactsStillReachTheHeatSide) {
   const Material m{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
-  const double r = 0.001;
   DemSettings s;
   s.dt = 0.1 * rayleigh_time(r, m);
   s.gravity = 0.0;
