@@ -57,6 +57,23 @@ struct StoredTotals {
   double drill_force_z, drill_torque, drill_power;
   std::int64_t pair_contacts, drill_contacts, wall_contacts;
   double dissipated_power;
+
+  static StoredTotals of(const StepTotals& t) {
+    return {t.drill_force_z,  t.drill_torque,   t.drill_power,     t.pair_contacts,
+            t.drill_contacts, t.wall_contacts, t.dissipated_power};
+  }
+  // The step totals a checkpoint holds (the others start from zero).
+  StepTotals totals() const {
+    StepTotals t{};
+    t.drill_force_z = drill_force_z;
+    t.drill_torque = drill_torque;
+    t.drill_power = drill_power;
+    t.pair_contacts = pair_contacts;
+    t.drill_contacts = drill_contacts;
+    t.wall_contacts = wall_contacts;
+    t.dissipated_power = dissipated_power;
+    return t;
+  }
 };
 
 struct Carry {
@@ -1117,9 +1134,7 @@ void Dem::save(std::ostream& o) const {
   write_vec(o, nb_start_);
   write_vec(o, nb_j_);
   write_vec(o, mesh_tri_);
-  write_pod(o, StoredTotals{totals_.drill_force_z, totals_.drill_torque, totals_.drill_power,
-                            totals_.pair_contacts, totals_.drill_contacts, totals_.wall_contacts,
-                            totals_.dissipated_power});
+  write_pod(o, StoredTotals::of(totals_));
   write_vec(o, static_pairs_);
   write_vec(o, static_walls_);
 }
@@ -1149,14 +1164,7 @@ void Dem::load(std::istream& in) {
   read_vec(in, mesh_tri_);
   StoredTotals st{};
   read_pod(in, st);
-  totals_ = StepTotals{};
-  totals_.drill_force_z = st.drill_force_z;
-  totals_.drill_torque = st.drill_torque;
-  totals_.drill_power = st.drill_power;
-  totals_.pair_contacts = st.pair_contacts;
-  totals_.drill_contacts = st.drill_contacts;
-  totals_.wall_contacts = st.wall_contacts;
-  totals_.dissipated_power = st.dissipated_power;
+  totals_ = st.totals();
   // A state saved without heat (a settled bed) carries no per-entry heat sums; a Dem that
   // accumulates them needs one zeroed slot per list entry (heat side, issue 5).
   if (s_.accumulate_heat && nb_heat_.size() != 5 * nb_j_.size())
