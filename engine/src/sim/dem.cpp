@@ -59,7 +59,7 @@ struct StoredTotals {
   double dissipated_power;
 
   static StoredTotals of(const StepTotals& t) {
-    return {t.drill_force_z,  t.drill_torque,   t.drill_power,     t.pair_contacts,
+    return {t.drill_force_z,  t.drill_torque,  t.drill_power,     t.pair_contacts,
             t.drill_contacts, t.wall_contacts, t.dissipated_power};
   }
   // The step totals a checkpoint holds (the others start from zero).

@@ -446,8 +446,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     // the frozen contacts per thermal step) and before any checkpoint of the same step.
     if (follow && s % every_series == 0) thaw_due = true;
     if (thaw_due && (!hc || s % substeps == 0)) {
-      sum.thawed +=
-          dem.thaw(dem.drill_state().tip_z - sc.bed.freeze_below, sc.bed.freeze_radius);
+      sum.thawed += dem.thaw(dem.drill_state().tip_z - sc.bed.freeze_below, sc.bed.freeze_radius);
       thaw_due = false;
     }
     if (every_snap > 0 && (s % every_snap == 0 || s == total_steps)) snapshot();
