@@ -208,6 +208,20 @@ TEST(DrillMotion, RotationAndFeedKinematics) {
   EXPECT_EQ(s.phase, 3);
 }
 
+TEST(DrillMotion, DeepestPositionSoFarIgnoresTheLift) {
+  const double v = 1e-3;
+  DrillMotion m(0.1, {{MotionPhase::Kind::kDrill, 10.0, 1.0, v},
+                      {MotionPhase::Kind::kDwell, 5.0, 1.0, 0.0},
+                      {MotionPhase::Kind::kLift, 10.0, 0.0, -v}});
+  EXPECT_DOUBLE_EQ(m.start_tip_z(), 0.1);
+  EXPECT_DOUBLE_EQ(m.deepest_until(0.0), 0.1);
+  EXPECT_NEAR(m.deepest_until(4.0), 0.1 - 4 * v, 1e-15);
+  EXPECT_NEAR(m.deepest_until(12.0), 0.1 - 10 * v, 1e-15);  // dwell
+  EXPECT_NEAR(m.deepest_until(20.0), 0.1 - 10 * v, 1e-15);  // lifting: still the bottom
+  EXPECT_NEAR(m.at(20.0).tip_z, 0.1 - 5 * v, 1e-15);
+  EXPECT_NEAR(m.deepest_until(99.0), 0.1 - 10 * v, 1e-15);  // after the last phase
+}
+
 TEST(DrillMotion, TurningAugerDrivesParticleTangentially) {
   // A particle pressed against the shaft of a turning auger is pushed along the surface
   // velocity of clockwise rotation (seen from above): −y at +x for ω about −z.

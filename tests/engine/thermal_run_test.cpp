@@ -246,6 +246,37 @@ TEST(ThermalRun, FrozenFieldThatFollowsTheBitThawsAndRestartsBitForBit) {
   EXPECT_EQ(a.heat_summary.dump(), b.heat_summary.dump());
 }
 
+// The followed limit moves in whole thaw steps of the deepest travel, never up on a lift, and
+// thawing depends on the bit's travel only: a run with another series interval (output only)
+// thaws the same particles at the same steps and ends with the same bits.
+TEST(ThermalRun, FollowedFreezeLimitMovesByThawStepsAndIgnoresOutputSettings) {
+  const auto dir = icedrill::testing::temp_dir("heat-follow-series");
+  core::Json doc = hot_doc((dir / "cache").string());
+  doc["heat"]["thermal_dt_s"] = 0.0005;
+  doc["bed"]["freeze"] = {
+      {"enabled", true}, {"below_mm", 4.0}, {"follow_drill", true}, {"thaw_step_mm", 0.25}};
+  const Scenario sc = parse_scenario(doc, "follow.json");
+  const DrillMotion motion(0.05, sc.phases);
+  const double v = sc.phases.at(0).feed_speed;
+  ASSERT_GT(v, 0.0);
+  // Just short of one step of travel, one step, and 2.6 steps.
+  EXPECT_DOUBLE_EQ(followed_freeze_limit(sc, motion, 0.0), 0.05 - 0.004);
+  EXPECT_DOUBLE_EQ(followed_freeze_limit(sc, motion, 0.99 * 0.25e-3 / v), 0.05 - 0.004);
+  EXPECT_NEAR(followed_freeze_limit(sc, motion, 1.0001 * 0.25e-3 / v), 0.05 - 0.004 - 0.25e-3,
+              1e-15);
+  EXPECT_NEAR(followed_freeze_limit(sc, motion, 2.6 * 0.25e-3 / v), 0.05 - 0.004 - 0.5e-3, 1e-15);
+
+  const RunSummary a = run(doc);
+  core::Json other = doc;
+  other["output"]["series_interval_s"] = 0.0037;
+  const RunSummary b = run(other);
+  EXPECT_GT(a.thawed, 0u);
+  EXPECT_EQ(a.thawed, b.thawed);
+  EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
+  EXPECT_EQ(a.heat_summary.dump(), b.heat_summary.dump());
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ThermalRun, TruncatedHeatCheckpointIsRefused) {
   const auto dir = icedrill::testing::temp_dir("heat-restart-bad");
   const Scenario sc = parse_scenario(hot_doc((dir / "cache").string()), "hot.json");

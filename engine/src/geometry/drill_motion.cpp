@@ -1,5 +1,7 @@
 #include "icedrill/engine/drill_motion.h"
 
+#include <algorithm>
+
 namespace icedrill::engine {
 
 DrillMotion::DrillMotion(double tip_z0, std::vector<MotionPhase> phases)
@@ -35,6 +37,12 @@ DrillState DrillMotion::at(double t) const {
   s.feed_speed = p.feed_speed;
   s.phase = static_cast<int>(k);
   return s;
+}
+
+double DrillMotion::deepest_until(double t) const {
+  double z = tip_z0_;
+  for (std::size_t k = 0; k < phases_.size() && t > starts_[k]; ++k) z = std::min(z, z_at_[k]);
+  return std::min(z, at(t).tip_z);
 }
 
 }  // namespace icedrill::engine

@@ -236,7 +236,7 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   sc.bed.start_at_rest = bed.boolean("start_at_rest", false);
   sc.bed.cache_dir = bed.text("cache_dir", ".icedrill-cache");
   const Section fr = bed.child("freeze");
-  fr.known({"enabled", "radius_mm", "below_mm", "follow_drill"});
+  fr.known({"enabled", "radius_mm", "below_mm", "follow_drill", "thaw_step_mm"});
   sc.bed.freeze = fr.boolean("enabled", false);
   // Defaults from bench/README.md: a frozen ring around a 25 mm auger in the 45 mm bucket
   // acts as a rigid rough wall and multiplies the torque; 35 mm of free bed under the
@@ -246,6 +246,9 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   // Frozen particles thaw as the bit comes within below_mm of them (issue 4: the far field
   // below the bit is most of a deep bed early in a run).
   sc.bed.freeze_follow = fr.boolean("follow_drill", false);
+  // The followed limit moves in whole steps of bit travel, each a re-ordering of the
+  // particles; 0.1 mm is a few steps per second at 40 mm/min.
+  sc.bed.freeze_thaw_step = kMm * fr.number("thaw_step_mm", 0.1, 1e-3, 1e3);
 
   // --- drill
   const Section dr = root.child("drill");

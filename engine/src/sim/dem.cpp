@@ -170,7 +170,7 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
 std::size_t Dem::thaw(double z_min, double radius) {
   std::size_t freed = 0;
   for (std::size_t i = 0; i < p_.size(); ++i)
-    if (p_.frozen[i] && p_.z[i] >= z_min && std::hypot(p_.x[i], p_.y[i]) <= radius) {
+    if (p_.frozen[i] && !in_far_field(p_.x[i], p_.y[i], p_.z[i], z_min, radius)) {
       p_.frozen[i] = 0;
       ++freed;
     }

@@ -91,8 +91,16 @@ std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p,
     }
   for (std::size_t i = 0; i < p.size(); ++i)
     m[i] =
-        std::hypot(p.x[i], p.y[i]) > sc.bed.freeze_radius || p.z[i] < deepest - sc.bed.freeze_below;
+        in_far_field(p.x[i], p.y[i], p.z[i], deepest - sc.bed.freeze_below, sc.bed.freeze_radius);
   return m;
+}
+
+double followed_freeze_limit(const Scenario& sc, const DrillMotion& motion, double t) {
+  // Whole steps of the deepest travel so far: the limit depends on the time alone, so a
+  // restart recomputes it, and thawing does not depend on any output setting.
+  const double travel = motion.start_tip_z() - motion.deepest_until(t);
+  const double steps = std::floor(travel / sc.bed.freeze_thaw_step);
+  return motion.start_tip_z() - steps * sc.bed.freeze_thaw_step - sc.bed.freeze_below;
 }
 
 namespace {
@@ -415,7 +423,9 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const std::int64_t rebuilds0 = dem.rebuilds();
   bool ckpt_due = false;
   const bool follow = sc.bed.freeze && sc.bed.freeze_follow;
-  bool thaw_due = false;
+  const DrillMotion motion(bed_top + sc.drill.start_gap, sc.phases);
+  // Where the last thaw left the limit (a restart's checkpoint comes after its step's thaw).
+  double thaw_limit = follow ? followed_freeze_limit(sc, motion, dem.time()) : 0.0;
   for (std::int64_t k = first; k < total_steps; ++k) {
     dem.step();
     const StepTotals& tt = dem.totals();
@@ -441,13 +451,15 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
         bar.update(dem.time(), extra.str());
       }
     }
-    // A frozen far field that follows the bit: particles within freeze_below of the tip thaw,
-    // looked for every series interval, at the end of a thermal step (the heat side integrates
-    // the frozen contacts per thermal step) and before any checkpoint of the same step.
-    if (follow && s % every_series == 0) thaw_due = true;
-    if (thaw_due && (!hc || s % substeps == 0)) {
-      sum.thawed += dem.thaw(dem.drill_state().tip_z - sc.bed.freeze_below, sc.bed.freeze_radius);
-      thaw_due = false;
+    // A frozen far field that follows the bit: when the limit has moved by a thaw step, the
+    // particles above it thaw, at the end of a thermal step (the heat side integrates the
+    // frozen contacts per thermal step) and before any checkpoint of the same step.
+    if (follow && (!hc || s % substeps == 0)) {
+      const double limit = followed_freeze_limit(sc, motion, dem.time());
+      if (limit < thaw_limit) {
+        sum.thawed += dem.thaw(limit, sc.bed.freeze_radius);
+        thaw_limit = limit;
+      }
     }
     if (every_snap > 0 && (s % every_snap == 0 || s == total_steps)) snapshot();
     if (s == ckpt_step || (every_ckpt > 0 && s % every_ckpt == 0)) ckpt_due = true;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -78,6 +79,12 @@ struct StepTotals {
   }
 };
 
+// The mechanically frozen far field: farther than `radius` from the drill axis, or below
+// `z_limit`. The one rule for the initial freeze (far_field_mask) and for thawing (Dem::thaw).
+inline bool in_far_field(double x, double y, double z, double z_limit, double radius) {
+  return std::hypot(x, y) > radius || z < z_limit;
+}
+
 class Dem {
  public:
   static constexpr int kMeshSlots = 4;  // drill contacts kept per particle
@@ -116,10 +123,11 @@ class Dem {
   void reset_at_rest();
   // Freezes (1) or frees (0) particles; the neighbour list is rebuilt.
   void set_frozen(std::span<const std::uint8_t> frozen);
-  // Frees the frozen particles within `radius` of the z axis whose centre is at or above
-  // `z_min` (at rest, with no tangential history among themselves); re-orders and rebuilds
-  // when any is freed. Their force until the next step is zero (a frozen particle is at
-  // rest in a settled bed). Returns how many were freed.
+  // Frees the frozen particles that are outside the far field for these limits
+  // (in_far_field: within `radius` of the z axis and at or above `z_min`), at rest, with no
+  // tangential history among themselves; re-orders and rebuilds when any is freed. Their
+  // force until the next step is zero (a frozen particle is at rest in a settled bed).
+  // Returns how many were freed.
   std::size_t thaw(double z_min, double radius);
 
   // Hands over, and clears, everything accumulated for the heat side since the last call.

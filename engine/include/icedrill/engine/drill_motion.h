@@ -29,6 +29,9 @@ class DrillMotion {
   DrillMotion(double tip_z0, std::vector<MotionPhase> phases);
   // Placement at time t (after the last phase the drill holds still).
   DrillState at(double t) const;
+  // The lowest tip position reached at or before time t (lift phases do not raise it).
+  double deepest_until(double t) const;
+  double start_tip_z() const { return tip_z0_; }
   double total_duration() const { return starts_.empty() ? 0.0 : starts_.back(); }
   const std::vector<MotionPhase>& phases() const { return phases_; }
 

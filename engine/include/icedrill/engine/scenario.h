@@ -45,11 +45,12 @@ struct BedSpec {
   double relax_time = 0.02;               // s at the run's gravity after settling
   bool cache = true;
   std::string cache_dir = ".icedrill-cache";
-  bool start_at_rest = false;     // zero velocities and contact history before the run
-  bool freeze = false;            // hold far-field particles still during drilling
-  double freeze_radius = 0.0175;  // m from the axis; beyond it particles are frozen
-  double freeze_below = 0.010;    // m below the final bit depth; deeper ones are frozen
-  bool freeze_follow = false;     // freeze_below counts from the bit's current depth instead
+  bool start_at_rest = false;      // zero velocities and contact history before the run
+  bool freeze = false;             // hold far-field particles still during drilling
+  double freeze_radius = 0.0175;   // m from the axis; beyond it particles are frozen
+  double freeze_below = 0.010;     // m below the final bit depth; deeper ones are frozen
+  bool freeze_follow = false;      // freeze_below counts from the bit's current depth instead
+  double freeze_thaw_step = 1e-4;  // m of bit travel by which the followed limit moves
 };
 
 struct DrillSpec {

@@ -60,6 +60,9 @@ struct RunSummary {
 DrillSettings drill_settings(const Scenario& sc, double bed_top);
 // Particles to freeze for the scenario's far-field option (1 = frozen).
 std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p, double bed_top);
+// With bed.freeze.follow_drill: the z below which particles stay frozen at time t —
+// freeze_below under the deepest tip position so far, moved in whole thaw steps of travel.
+double followed_freeze_limit(const Scenario& sc, const DrillMotion& motion, double t);
 
 RunSummary run_simulation(const Scenario& sc, const RunOptions& opt);
 
