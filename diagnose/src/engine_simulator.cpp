@@ -311,25 +311,7 @@ MechanicalTrace record_trace(const core::Json& scenario, const std::string& sour
   {
     // As the simulation driver does: a first Dem tells the heat side the particles at t = 0.
     Dem probe = make_dem(sc, bed.state, 1, DrillSettings{}, false);
-    MechanicalContext ctx;
-    ctx.soil_youngs_sim = sc.soil.youngs();
-    ctx.soil_poisson = sc.soil.poisson;
-    ctx.drill_youngs = sc.drill_material.youngs();
-    ctx.drill_poisson = sc.drill_material.poisson;
-    ctx.mechanical_dt = dt;
-    ctx.bucket_radius = sc.bed.bucket_radius;
-    ctx.floor_z = 0.0;
-    ctx.bed_top_z = bed_top;
-    ctx.radius = probe.particles().radius;
-    ctx.mass = probe.particles().mass;
-    const DrillSettings d0 = drill_settings(sc, bed_top);
-    DrillView v;
-    v.tip_z = bed_top + sc.drill.start_gap;
-    v.elements = d0.elements;
-    v.element_length = d0.element_length;
-    v.outer_radius = d0.outer_radius;
-    v.shaft_radius = d0.shaft_radius;
-    ctx.drill = v;
+    const MechanicalContext ctx = mechanical_context(sc, probe.particles(), bed_top);
     heat = make_heat_model(sc.doc, sc.source, ctx);
     if (!heat)
       throw core::InputError("the scenario has no heat model", source,

@@ -77,6 +77,31 @@ DrillSettings drill_settings(const Scenario& sc, double bed_top) {
   return d;
 }
 
+#ifdef ICEDRILL_HAVE_HEAT_MODEL
+MechanicalContext mechanical_context(const Scenario& sc, const Particles& p, double bed_top) {
+  MechanicalContext ctx;
+  ctx.soil_youngs_sim = sc.soil.youngs();
+  ctx.soil_poisson = sc.soil.poisson;
+  ctx.drill_youngs = sc.drill_material.youngs();
+  ctx.drill_poisson = sc.drill_material.poisson;
+  ctx.mechanical_dt = sc.dt();
+  ctx.bucket_radius = sc.bed.bucket_radius;
+  ctx.floor_z = 0.0;
+  ctx.bed_top_z = bed_top;
+  ctx.radius = p.radius;
+  ctx.mass = p.mass;
+  const DrillSettings d0 = drill_settings(sc, bed_top);
+  DrillView v;
+  v.tip_z = bed_top + sc.drill.start_gap;
+  v.elements = d0.elements;
+  v.element_length = d0.element_length;
+  v.outer_radius = d0.outer_radius;
+  v.shaft_radius = d0.shaft_radius;
+  ctx.drill = v;
+  return ctx;
+}
+#endif
+
 std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p, double bed_top) {
   std::vector<std::uint8_t> m(p.size(), 0);
   if (!sc.bed.freeze) return m;
@@ -204,25 +229,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     Dem probe = make_dem(sc, bed.state, 1, DrillSettings{}, false);
 #ifdef ICEDRILL_HAVE_HEAT_MODEL
     if (opt.heat) {
-      MechanicalContext ctx;
-      ctx.soil_youngs_sim = sc.soil.youngs();
-      ctx.soil_poisson = sc.soil.poisson;
-      ctx.drill_youngs = sc.drill_material.youngs();
-      ctx.drill_poisson = sc.drill_material.poisson;
-      ctx.mechanical_dt = dt;
-      ctx.bucket_radius = sc.bed.bucket_radius;
-      ctx.floor_z = 0.0;
-      ctx.bed_top_z = bed_top;
-      ctx.radius = probe.particles().radius;
-      ctx.mass = probe.particles().mass;
-      DrillSettings d0 = drill_settings(sc, bed_top);
-      DrillView v;
-      v.tip_z = bed_top + sc.drill.start_gap;
-      v.elements = d0.elements;
-      v.element_length = d0.element_length;
-      v.outer_radius = d0.outer_radius;
-      v.shaft_radius = d0.shaft_radius;
-      ctx.drill = v;
+      const MechanicalContext ctx = mechanical_context(sc, probe.particles(), bed_top);
       heat_model = make_heat_model(sc.doc, sc.source, ctx);
       if (heat_model) {
         substeps = std::max(1, heat_model->substeps());

@@ -58,6 +58,14 @@ struct RunSummary {
 
 // The drill of a scenario with its tip `gap` above the bed surface at t = 0.
 DrillSettings drill_settings(const Scenario& sc, double bed_top);
+namespace heat {
+struct MechanicalContext;
+}
+// What the heat side is told of the mechanics at t = 0 (moduli, mechanical step, drill
+// geometry, bucket, bed top, radius and mass per particle in the order of `p`): the one
+// construction for icedrill simulate and for the diagnosis's recording driver.
+heat::MechanicalContext mechanical_context(const Scenario& sc, const Particles& p, double bed_top);
+
 // Particles to freeze for the scenario's far-field option (1 = frozen).
 std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p, double bed_top);
 // With bed.freeze.follow_drill: the z below which particles stay frozen at time t —

@@ -1,7 +1,7 @@
 // Convection from exposed surfaces to the gas: q = h (T − T_gas) per unit exposed area, h and
 // T_gas from the environment (preset `rig`: nitrogen at −196 °C, h = 5 W/(m²·K); `lunar`:
 // h = 0, vacuum). heat.convection.coefficient overrides h.
-#include "../heat_term.h"
+#include "surface_loss.h"
 
 namespace icedrill::engine::heat {
 namespace {
@@ -44,23 +44,8 @@ class Convection final : public HeatTerm {
   }
 
   void apply(StepContext& ctx) override {
-    const auto& st = ctx.state;
-    acc_.setZero();
-    for (int i = 0; i < st.n; ++i) {
-      const double a = st.exposed_area[static_cast<std::size_t>(i)];
-      if (!(a > 0.0)) continue;
-      q_ = (a * bed_) * (st.temperature.row(i) - gas_) * ctx.dt_sub;
-      ctx.d_energy.row(i) -= q_;
-      acc_ += q_;
-    }
-    for (int e = 0; e < st.elements; ++e) {
-      const double a = st.drill_exposed_area[static_cast<std::size_t>(e)];
-      if (!(a > 0.0)) continue;
-      q_ = (a * drill_) * (st.drill_temperature.row(e) - gas_) * ctx.dt_sub;
-      ctx.d_drill_energy.row(e) -= q_;
-      acc_ += q_;
-    }
-    ctx.ledger.book(line_, acc_);
+    apply_surface_loss(ctx, line_, bed_, drill_, q_, acc_,
+                       [this](const auto& t) { return t - gas_; });
   }
 
  private:

@@ -2,8 +2,8 @@
 // area, ε from materials.soil / materials.drill, T_env from the environment (preset `lunar`:
 // −240 °C, `rig`: the box walls at −196 °C). Exposed: the drill above the bed surface and the
 // top layer of the bed (ThermalState::exposed_area).
-#include "../heat_term.h"
 #include "icedrill/core/units.h"
+#include "surface_loss.h"
 
 namespace icedrill::engine::heat {
 namespace {
@@ -49,23 +49,8 @@ class Radiation final : public HeatTerm {
   }
 
   void apply(StepContext& ctx) override {
-    const auto& st = ctx.state;
-    acc_.setZero();
-    for (int i = 0; i < st.n; ++i) {
-      const double a = st.exposed_area[static_cast<std::size_t>(i)];
-      if (!(a > 0.0)) continue;
-      q_ = (a * bed_) * (st.temperature.row(i).square().square() - env4_) * ctx.dt_sub;
-      ctx.d_energy.row(i) -= q_;
-      acc_ += q_;
-    }
-    for (int e = 0; e < st.elements; ++e) {
-      const double a = st.drill_exposed_area[static_cast<std::size_t>(e)];
-      if (!(a > 0.0)) continue;
-      q_ = (a * drill_) * (st.drill_temperature.row(e).square().square() - env4_) * ctx.dt_sub;
-      ctx.d_drill_energy.row(e) -= q_;
-      acc_ += q_;
-    }
-    ctx.ledger.book(line_, acc_);
+    apply_surface_loss(ctx, line_, bed_, drill_, q_, acc_,
+                       [this](const auto& t) { return t.square().square() - env4_; });
   }
 
  private:
