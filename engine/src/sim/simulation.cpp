@@ -13,12 +13,8 @@
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/engine/auger.h"
-#include "icedrill/engine/run_file.h"
-
-#if __has_include("icedrill/engine/heat/heat_model.h")
 #include "icedrill/engine/heat/heat_model.h"
-#define ICEDRILL_HAVE_HEAT_MODEL 1
-#endif
+#include "icedrill/engine/run_file.h"
 
 namespace icedrill::engine {
 
@@ -77,7 +73,6 @@ DrillSettings drill_settings(const Scenario& sc, double bed_top) {
   return d;
 }
 
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
 MechanicalContext mechanical_context(const Scenario& sc, const Particles& p, double bed_top) {
   MechanicalContext ctx;
   ctx.soil_youngs_sim = sc.soil.youngs();
@@ -100,7 +95,6 @@ MechanicalContext mechanical_context(const Scenario& sc, const Particles& p, dou
   ctx.drill = v;
   return ctx;
 }
-#endif
 
 std::vector<std::uint8_t> far_field_mask(const Scenario& sc, const Particles& p, double bed_top) {
   std::vector<std::uint8_t> m(p.size(), 0);
@@ -220,14 +214,11 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   std::unique_ptr<ThermalCoupling> coupling;
   int substeps = 1;
   core::Json heat_summary;
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
   std::unique_ptr<HeatModel> heat_model;
-#endif
   bool heat_on = false;
   {
     // A first Dem to know the particles at t = 0 for the heat side's context.
     Dem probe = make_dem(sc, bed.state, 1, DrillSettings{}, false);
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
     if (opt.heat) {
       const MechanicalContext ctx = mechanical_context(sc, probe.particles(), bed_top);
       heat_model = make_heat_model(sc.doc, sc.source, ctx);
@@ -236,23 +227,18 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
         heat_on = true;
       }
     }
-#endif
   }
   bool contact_power = true;
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
   if (heat_model) contact_power = heat_model->needs_contact_power();
-#endif
   Dem dem =
       make_dem(sc, bed.state, opt.threads, drill_settings(sc, bed_top), heat_on, contact_power);
   if (sc.bed.start_at_rest) dem.reset_at_rest();
   const std::vector<std::uint8_t> mask = far_field_mask(sc, dem.particles(), bed_top);
   // The heat side follows every re-ordering, including the one that puts frozen particles
   // last.
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
   if (heat_model)
     dem.set_permute_listener(
         [hm = heat_model.get()](std::span<const std::int32_t> m) { hm->permute(m); });
-#endif
   if (sc.bed.freeze) dem.set_frozen(mask);
 
   Recorder rec;
@@ -270,9 +256,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
                            "it was written at a runaway stop or by an older icedrill: run this "
                            "heat scenario from t = 0");
   ThermalCoupling* hc = nullptr;
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
   hc = heat_model.get();
-#endif
   auto view_of = [](const Dem& d) {
     const Particles& p = d.particles();
     return ParticleView{p.x, p.y, p.z, p.radius, p.mass, p.material};
@@ -281,7 +265,6 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     dem.set_permute_listener([hc](std::span<const std::int32_t> m) { hc->permute(m); });
     hc->begin(view_of(dem), dem.drill_view());
   }
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
   if (heat_model && restart_heat) {
     std::istringstream hs(heat_state);
     try {
@@ -291,7 +274,6 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
                              "restart with the checkpoint this scenario wrote");
     }
   }
-#endif
 
   std::unique_ptr<RunFileWriter> file;
   if (!opt.output.empty()) {
@@ -326,13 +308,11 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   // thermal step, when the mechanics holds no heat that the model has not yet taken.
   auto checkpoint = [&] {
     std::string hs;
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
     if (heat_model) {
       std::ostringstream o;
       heat_model->save(o);
       hs = o.str();
     }
-#endif
     save_checkpoint(ckpt_path, sc, dem, rec, bed_top, heat_on ? &hs : nullptr);
     if (opt.on_checkpoint) opt.on_checkpoint(dem.time(), t_end);
   };
@@ -347,7 +327,6 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     if (file) {
       const DrillState ds = dem.drill_state();
       std::vector<std::pair<std::string, std::vector<double>>> fields;
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
       // Per-lane particle temperatures (°C) for ParaView, in the particles' current order.
       if (heat_model) {
         const auto names = heat_model->snapshot_fields();
@@ -359,7 +338,6 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
           fields.emplace_back(names[l], std::move(c));
         }
       }
-#endif
       file->add_snapshot(dem.time(), dem.particles(), ds.tip_z, ds.angle, fields);
     }
   };
@@ -511,9 +489,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   }
   if (file) {
     file->write_series(rec.series);
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
     if (heat_model) heat_model->write_hdf5(file->file_id());
-#endif
     file->commit(sc.output.xdmf);
   }
   if (!opt.series_csv.empty()) {
@@ -532,12 +508,10 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
     }
     core::write_file_atomic(opt.series_csv, o.str());
   }
-#ifdef ICEDRILL_HAVE_HEAT_MODEL
   if (heat_model) {
     heat_summary = core::Json::array();
     for (const auto& r : heat_model->results()) heat_summary.push_back(r.to_json());
   }
-#endif
   sum.heat_summary = heat_summary;
   sum.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   // The rate counts the stepping loop only (not bed preparation), as in the benchmarks.
