@@ -85,8 +85,9 @@ TEST(CampaignCli, RunsTheDesignAsLanesOfMechanicalRuns) {
     EXPECT_TRUE(fs::exists(c.dir / "out" / f)) << f;
   const auto t = core::read_csv((c.dir / "out" / "results.csv").string());
   ASSERT_EQ(t.rows.size(), 5u);
-  for (const char* col : {"bit_c@0.01s", "bit_c@0.02s", "sample_c@0.02s", "sample_peak_c",
-                          "ice_lost_kg", "mean_torque_nm"})
+  for (const char* col :
+       {"bit_c@0.01s", "bit_c@0.02s", "sample_c@0.02s", "sample_peak_c", "ice_lost_kg",
+        "mean_torque_nm", "frictional_heat_j", "drive_work_j", "torque_omega_work_j"})
     ASSERT_TRUE(t.find_column(col)) << col;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     // The drill starts at 20 °C and the bed at -180 °C: the bit reading lies between them.
@@ -94,7 +95,17 @@ TEST(CampaignCli, RunsTheDesignAsLanesOfMechanicalRuns) {
     EXPECT_GT(bit, -180.0);
     EXPECT_LE(bit, 20.0 + 1e-9);
     EXPECT_TRUE(std::isfinite(t.number(i, t.column("mean_torque_nm"))));
+    // The energies of the run: friction at the drill heats, the drill works on the bed, and
+    // the torque's share of that work is positive and not more than the whole.
+    const double friction = t.number(i, t.column("frictional_heat_j"));
+    const double work = t.number(i, t.column("drive_work_j"));
+    const double torque_work = t.number(i, t.column("torque_omega_work_j"));
+    EXPECT_GT(friction, 0.0);
+    EXPECT_GT(torque_work, 0.0);
+    EXPECT_LE(torque_work, work * (1.0 + 1e-12));
   }
+  // The drill's work belongs to the mechanics: the same in both lanes of run 0.
+  EXPECT_EQ(t.rows[0][t.column("drive_work_j")], t.rows[1][t.column("drive_work_j")]);
   // Same mechanics, different thermal settings: same torque, different bit temperature.
   EXPECT_EQ(t.rows[0][t.column("mean_torque_nm")], t.rows[1][t.column("mean_torque_nm")]);
   EXPECT_NE(t.rows[0][t.column("bit_c@0.02s")], t.rows[1][t.column("bit_c@0.02s")]);

@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "campaign_fake_runner.h"
+#include "icedrill/core/csv.h"
+#include "icedrill/core/json_io.h"
 #include "icedrill/core/rng.h"
 #include "support/cli.h"
 
@@ -141,5 +143,41 @@ TEST(CampaignResume, KillNineAtRandomMomentsThenResumeGivesTheSameTable) {
   EXPECT_GT(last.calls, 0);   // and the kills came before the end
   EXPECT_EQ(sum.runs, 18);
   EXPECT_EQ(itest::slurp(dir / "killed" / "results.csv"), expected);
+  fs::remove_all(dir);
+}
+
+// A journal written before the energy columns existed (its lanes lack frictional_heat_j,
+// drive_work_j and torque_omega_work_j) is still a finished run: --resume takes it as it is
+// and writes NaN for those columns instead of running the mechanics again.
+TEST(CampaignResume, AJournalWithoutTheEnergyColumnsIsNotRunAgain) {
+  const fs::path dir = itest::temp_dir("campaign-old-journal");
+  std::ofstream(dir / "scenario.json") << kScenario;
+  std::ofstream(dir / "map.json") << kMap;
+  std::ofstream(dir / "design.csv") << design();
+  itest::FakeRunner first;
+  engine::campaign::run_campaign(options(dir, "out"), first);
+  ASSERT_EQ(first.calls, 18);
+  int stripped = 0;
+  for (const auto& f : fs::directory_iterator(dir / "out" / "runs")) {
+    if (f.path().extension() != ".json") continue;
+    core::Json j = core::read_json_file(f.path().string());
+    for (auto& lane : j["lanes"])
+      for (const char* k : {"frictional_heat_j", "drive_work_j", "torque_omega_work_j"})
+        stripped += static_cast<int>(lane.erase(k));
+    std::ofstream(f.path()) << j.dump() << "\n";
+  }
+  ASSERT_EQ(stripped, 3 * 18);
+  fs::remove(dir / "out" / "results.csv");
+  itest::FakeRunner again;
+  auto opt = options(dir, "out");
+  opt.resume = true;
+  engine::campaign::run_campaign(opt, again);
+  EXPECT_EQ(again.calls, 0);
+  const auto t = core::read_csv((dir / "out" / "results.csv").string());
+  ASSERT_EQ(t.rows.size(), 18u);
+  for (const auto& row : t.rows) {
+    EXPECT_EQ(row[t.column("frictional_heat_j")], "nan");
+    EXPECT_EQ(row[t.column("torque_omega_work_j")], "nan");
+  }
   fs::remove_all(dir);
 }

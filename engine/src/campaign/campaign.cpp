@@ -82,7 +82,10 @@ core::Json result_to_json(const GroupResult& r, int group) {
                      {"bit_c", vec_json(l.bit_c)},
                      {"sample_c", vec_json(l.sample_c)},
                      {"sample_peak_c", num_json(l.sample_peak_c)},
-                     {"ice_lost_kg", num_json(l.ice_lost_kg)}});
+                     {"ice_lost_kg", num_json(l.ice_lost_kg)},
+                     {"frictional_heat_j", num_json(l.frictional_heat_j)},
+                     {"drive_work_j", num_json(l.drive_work_j)},
+                     {"torque_omega_work_j", num_json(l.torque_omega_work_j)}});
   j["lanes"] = lanes;
   return j;
 }
@@ -102,6 +105,11 @@ bool parse_result(const core::Json& j, const GroupSpec& g, GroupResult& out) {
     s.sample_c = json_vec(l.at("sample_c"));
     s.sample_peak_c = json_num(l.at("sample_peak_c"));
     s.ice_lost_kg = json_num(l.at("ice_lost_kg"));
+    // Journalled since these columns exist; an older journal's lanes read NaN (their run is
+    // not made again for it).
+    s.frictional_heat_j = json_num(l.value("frictional_heat_j", core::Json()));
+    s.drive_work_j = json_num(l.value("drive_work_j", core::Json()));
+    s.torque_omega_work_j = json_num(l.value("torque_omega_work_j", core::Json()));
     r.lanes.push_back(std::move(s));
   }
   if (r.lanes.size() != g.lane_names.size()) return false;
@@ -149,7 +157,8 @@ std::vector<std::string> CampaignPlan::response_columns() const {
   std::vector<std::string> c;
   for (double t : map.times_s) c.push_back("bit_c@" + num_name(t) + "s");
   for (double t : map.times_s) c.push_back("sample_c@" + num_name(t) + "s");
-  c.insert(c.end(), {"sample_peak_c", "ice_lost_kg", "mean_torque_nm"});
+  c.insert(c.end(), {"sample_peak_c", "ice_lost_kg", "mean_torque_nm", "frictional_heat_j",
+                     "drive_work_j", "torque_omega_work_j"});
   return c;
 }
 
@@ -339,6 +348,9 @@ std::string results_csv(const CampaignPlan& plan, const std::vector<GroupResult>
     cells.push_back(cell(l.sample_peak_c));
     cells.push_back(cell(l.ice_lost_kg));
     cells.push_back(cell(g.mean_torque_nm));
+    cells.push_back(cell(l.frictional_heat_j));
+    cells.push_back(cell(l.drive_work_j));
+    cells.push_back(cell(l.torque_omega_work_j));
     cells.push_back(std::to_string(row.group));
     t.rows.push_back(std::move(cells));
   }

@@ -138,6 +138,9 @@ GroupResult EngineRunner::run(const GroupSpec& spec) {
         if (lj.value("name", std::string()) != name) continue;
         l.sample_peak_c = number_or_nan(lj, "sample_peak_temperature_c");
         l.ice_lost_kg = number_or_nan(lj, "ice_lost_kg");
+        l.frictional_heat_j = number_or_nan(lj, "frictional_heat_j");
+        l.drive_work_j = number_or_nan(lj, "drive_work_j");
+        l.torque_omega_work_j = number_or_nan(lj, "torque_omega_work_j");
         found = true;
       }
       if (!found) throw core::InternalError(spec.h5_path + ": no results for lane " + name);

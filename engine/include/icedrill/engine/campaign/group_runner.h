@@ -24,6 +24,9 @@ struct LaneSeries {
   std::vector<double> time_s, bit_c, sample_c;  // probe series (°C)
   double sample_peak_c = 0.0;                   // collected-sample peak at the end
   double ice_lost_kg = 0.0;                     // at the end
+  // Energies of the whole run [J]: heat booked from dissipated contact energy, the drill's
+  // mechanical work, and ∫ torque·ω dt alone (NaN where a journal predates them).
+  double frictional_heat_j = 0.0, drive_work_j = 0.0, torque_omega_work_j = 0.0;
 };
 
 struct GroupResult {
