@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Continues (or starts) the reference-CCD campaign of docs/validation.md in a work folder
+# outside the repository, from the state saved in this folder (save.sh), with icedrill built
+# from the commit the campaign started with (state/COMMIT), so that every piece of the run
+# comes from the same code. Runs in the background; progress goes to WORK/campaign.log.
+# Usage: examples/paper/campaign-state/resume.sh WORK_FOLDER [THREADS]
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+repo=$(cd "$here/../../.." && pwd)
+work=${1:?usage: resume.sh WORK_FOLDER [THREADS]}
+threads=${2:-2}
+mkdir -p "$work/out"
+work=$(cd "$work" && pwd)
+if pgrep -f "icedrill campaign .* -o $work/out" > /dev/null; then
+  echo "resume.sh: a campaign into $work/out is already running" >&2; exit 2
+fi
+commit=$(cat "$here/state/COMMIT" 2>/dev/null || git -C "$repo" rev-parse HEAD)
+# The binary, built once per work folder from that commit (a git worktree of this repository).
+if [ ! -x "$work/icedrill" ]; then
+  src="$work/src"
+  [ -d "$src" ] || git -C "$repo" worktree add --detach "$src" "$commit"
+  bash "$repo/scripts/install-deps.sh"
+  cmake -S "$src" -B "$src/build" -G Ninja -DCMAKE_BUILD_TYPE=Release > "$work/build.log"
+  cmake --build "$src/build" --target icedrill -j "$(nproc)" >> "$work/build.log"
+  cp "$src/build/bin/icedrill" "$work/icedrill"
+fi
+echo "$commit" > "$work/COMMIT"
+# Inputs: those of the repository at that commit.
+for f in reference.json map.json factors.json calibration-design.py calibrate.py \
+         table4-runs-10-14-exchanged.csv; do
+  git -C "$repo" show "$commit:examples/paper/$f" > "$work/$f"
+done
+cd "$work"
+if [ ! -f design-calibration.csv ]; then
+  ./icedrill design ccd --factors factors.json --alpha rotatable --center 6 -o design.csv > /dev/null
+  python3 calibration-design.py design.csv > design-calibration.csv
+fi
+# The saved state: fingerprints, journal entries and the last checkpoint.
+if [ -d "$here/state" ] && [ ! -f out/campaign.json ]; then
+  cp "$here/state/campaign.json" out/
+  [ -d "$here/state/runs" ] && mkdir -p out/runs && cp "$here"/state/runs/*.json out/runs/
+  [ -f "$here/state/campaign.log" ] && cp "$here/state/campaign.log" campaign.log
+  for x in "$here"/state/*.checkpoint.xz; do
+    [ -e "$x" ] && xz -dc "$x" > "out/$(basename "${x%.xz}")"
+  done
+fi
+rm -f out/*.h5.tmp.*
+# OpenMP waits by spinning (the default): about 25 % faster than OMP_WAIT_POLICY=passive on
+# the idle 2-core machine. Beside other heavy work, pause it (kill -STOP / -CONT) instead.
+cmd=(./icedrill campaign -d design-calibration.csv -s reference.json -m map.json -o "$work/out"
+     --threads "$threads" --resume)
+if [ -n "${RESUME_DRY:-}" ]; then echo "prepared $work; would run: ${cmd[*]}"; exit 0; fi
+nohup ./icedrill campaign -d design-calibration.csv -s reference.json -m map.json -o "$work/out" \
+  --threads "$threads" --resume >> campaign.log 2>&1 &
+echo "campaign running (pid $!) in $work; progress in $work/campaign.log"
