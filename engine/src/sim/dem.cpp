@@ -766,15 +766,30 @@ void Dem::body_forces() {
   const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
   const double ax = d_.axis_x, ay = d_.axis_y;
   const PairConstants pd = pd_;
-  // Work per candidate varies (a particle at the drill tests triangles, one at a wall does
-  // not), so threads take chunks of candidates as they finish; each chunk keeps its own totals,
-  // summed in chunk order afterwards: the drill's force and torque do not depend on the thread
-  // count or on which thread took which chunk. Forces go to the candidate's own particle.
+  // Each chunk of candidates keeps its own totals, summed in chunk order afterwards: the
+  // drill's force and torque do not depend on the thread count or on which thread took which
+  // chunk. Forces go to the candidate's own particle. A thread takes the chunks whose
+  // particles it owns in the kick and drift loops (owned_range), so a candidate's lines stay
+  // in one core's cache from step to step; letting threads take chunks as they finish (the
+  // drill's candidates cost far more than the wall's) balanced the loop but moved those lines
+  // between the cores every step, which cost more than the imbalance (bench/README.md,
+  // "Session 7").
   constexpr std::size_t kChunk = 32;
   const std::size_t nchunks = (nc + kChunk - 1) / kChunk;
   body_chunks_.assign(nchunks, StepTotals{});
 #pragma omp parallel num_threads(T)
   {
+    // The chunks that begin with a candidate this thread owns (candidates are in index order).
+    const auto [own0, own1] = owned_range(omp_get_thread_num());
+    auto first_chunk_from = [&](std::size_t particle) {
+      const std::size_t k = static_cast<std::size_t>(
+          std::lower_bound(near_drill_or_wall, near_drill_or_wall + nc,
+                           static_cast<std::int32_t>(particle)) -
+          near_drill_or_wall);
+      return (k + kChunk - 1) / kChunk;
+    };
+    const std::size_t chunk0 = first_chunk_from(own0);
+    const std::size_t chunk1 = own1 >= na_ ? nchunks : first_chunk_from(own1);
     ContactForce cf;
     struct Hit {
       std::int32_t tri;
@@ -789,8 +804,7 @@ void Dem::body_forces() {
       ClosestPoint cp;
     };
     std::vector<Near> near;
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t chunk = 0; chunk < nchunks; ++chunk) {
+    for (std::size_t chunk = chunk0; chunk < chunk1; ++chunk) {
       StepTotals& loc = body_chunks_[chunk];
       for (std::size_t k = chunk * kChunk; k < std::min(nc, (chunk + 1) * kChunk); ++k) {
         const auto i = static_cast<std::size_t>(near_drill_or_wall[k]);
@@ -1002,7 +1016,7 @@ void Dem::compute_forces(bool book_heat) {
 }
 
 void Dem::step() {
-  std::size_t n = na_;  // the free prefix: frozen particles do not move
+  // Only the free prefix [0, na_) moves (owned_range splits it between the threads).
   const double dt = s_.dt, h = 0.5 * dt, g = s_.gravity;
   bool moved = false;  // some particle moved more than skin/2 since the last list build
   {
@@ -1017,8 +1031,8 @@ void Dem::step() {
     const double lim2 = 0.25 * s_.skin * s_.skin;
     // One pass: half kick, drift, the rebuild criterion and the packed copies the pair loop
     // reads (valid unless the list is rebuilt, which may re-order the particles).
-#pragma omp parallel for num_threads(s_.threads) schedule(static) reduction(|| : moved)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel num_threads(s_.threads) reduction(|| : moved)
+    for (auto [i, i1] = owned_range(omp_get_thread_num()); i < i1; ++i) {
       if (!fr[i]) {
         half_kick(p_, i, h, g);
         x[i] += dt * vx[i];
@@ -1047,11 +1061,10 @@ void Dem::step() {
       build_lists();
   }
   compute_forces(true);
-  n = na_;
   {
     const std::uint8_t* fr = p_.frozen.data();
-#pragma omp parallel for num_threads(s_.threads) schedule(static)
-    for (std::size_t i = 0; i < n; ++i)
+#pragma omp parallel num_threads(s_.threads)
+    for (auto [i, i1] = owned_range(omp_get_thread_num()); i < i1; ++i)
       if (!fr[i]) half_kick(p_, i, h, g);
   }
   ++step_;

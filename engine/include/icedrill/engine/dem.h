@@ -152,6 +152,12 @@ class Dem {
   template <bool kHeat>
   void body_forces();
   void count_active();
+  // The free particles thread t owns in the per-particle loops (kick, drift, the pair loop's
+  // force reduction, the drill and wall contacts): [na t / T, na (t + 1) / T).
+  std::pair<std::size_t, std::size_t> owned_range(int t) const {
+    const std::size_t T = static_cast<std::size_t>(s_.threads), u = static_cast<std::size_t>(t);
+    return {na_ * u / T, na_ * (u + 1) / T};
+  }
   void find_body_candidates();
   void find_static_contacts();
 
