@@ -25,6 +25,7 @@ if [ ! -x "$work/icedrill" ]; then
   cp "$src/build/bin/icedrill" "$work/icedrill"
 fi
 echo "$commit" > "$work/COMMIT"
+[ -f "$here/state/HISTORY" ] && [ ! -f "$work/HISTORY" ] && cp "$here/state/HISTORY" "$work/HISTORY"
 # Inputs: those of the repository at that commit.
 for f in reference.json map.json factors.json calibration-design.py calibrate.py \
          table4-runs-10-14-exchanged.csv; do

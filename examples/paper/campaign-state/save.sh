@@ -10,6 +10,7 @@ work=${1:?usage: save.sh CAMPAIGN_WORK_FOLDER}
 tmp=$(mktemp -d "$here/.save.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 cp "$work/COMMIT" "$work/out/campaign.json" "$tmp/"
+cp "$work/HISTORY" "$tmp/" 2>/dev/null || true
 cp "$work/campaign.log" "$tmp/campaign.log" 2>/dev/null || true
 if compgen -G "$work/out/runs/*.json" > /dev/null; then
   mkdir -p "$tmp/runs" && cp "$work"/out/runs/*.json "$tmp/runs/"
