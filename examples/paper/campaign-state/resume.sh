@@ -41,6 +41,7 @@ if [ -d "$here/state" ] && [ ! -f out/campaign.json ]; then
   cp "$here/state/campaign.json" out/
   [ -d "$here/state/runs" ] && mkdir -p out/runs && cp "$here"/state/runs/*.json out/runs/
   [ -f "$here/state/campaign.log" ] && cp "$here/state/campaign.log" campaign.log
+  [ -f "$here/state/progress-stamped.log" ] && cp "$here/state/progress-stamped.log" .
   for x in "$here"/state/*.checkpoint.xz; do
     [ -e "$x" ] && xz -dc "$x" > "out/$(basename "${x%.xz}")"
   done
@@ -53,4 +54,7 @@ cmd=(./icedrill campaign -d design-calibration.csv -s reference.json -m map.json
 if [ -n "${RESUME_DRY:-}" ]; then echo "prepared $work; would run: ${cmd[*]}"; exit 0; fi
 nohup ./icedrill campaign -d design-calibration.csv -s reference.json -m map.json -o "$work/out" \
   --threads "$threads" --resume >> campaign.log 2>&1 &
-echo "campaign running (pid $!) in $work; progress in $work/campaign.log"
+pid=$!
+sleep 2
+nohup "$here/stamp.sh" "$work" > /dev/null 2>&1 &
+echo "campaign running (pid $pid) in $work; progress in $work/campaign.log"

@@ -12,6 +12,8 @@ trap 'rm -rf "$tmp"' EXIT
 cp "$work/COMMIT" "$work/out/campaign.json" "$tmp/"
 cp "$work/HISTORY" "$tmp/" 2>/dev/null || true
 cp "$work/campaign.log" "$tmp/campaign.log" 2>/dev/null || true
+# Checkpoint lines with the UTC time they appeared (wall-time accounting across sessions).
+cp "$work/progress-stamped.log" "$tmp/" 2>/dev/null || true
 if compgen -G "$work/out/runs/*.json" > /dev/null; then
   mkdir -p "$tmp/runs" && cp "$work"/out/runs/*.json "$tmp/runs/"
 fi
