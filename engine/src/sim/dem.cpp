@@ -782,10 +782,10 @@ void Dem::body_forces() {
     // The chunks that begin with a candidate this thread owns (candidates are in index order).
     const auto [own0, own1] = owned_range(omp_get_thread_num());
     auto first_chunk_from = [&](std::size_t particle) {
-      const std::size_t k = static_cast<std::size_t>(
-          std::lower_bound(near_drill_or_wall, near_drill_or_wall + nc,
-                           static_cast<std::int32_t>(particle)) -
-          near_drill_or_wall);
+      const std::size_t k =
+          static_cast<std::size_t>(std::lower_bound(near_drill_or_wall, near_drill_or_wall + nc,
+                                                    static_cast<std::int32_t>(particle)) -
+                                   near_drill_or_wall);
       return (k + kChunk - 1) / kChunk;
     };
     const std::size_t chunk0 = first_chunk_from(own0);
