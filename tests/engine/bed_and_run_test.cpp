@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -176,6 +177,19 @@ TEST(SimulateCli, DryRunJsonAndBadInput) {
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.h5"));
+  // More threads than OpenMP will give (each thread owns a fixed share of the particles, so a
+  // smaller team would leave shares unmoved): refused before anything runs.
+  doc["materials"]["soil"].erase("restitution");
+  { std::ofstream(file) << doc.dump(); }
+  ::setenv("OMP_THREAD_LIMIT", "1", 1);
+  r = icedrill::testing::run_cli("simulate -s '" + file.string() + "' -o '" +
+                                 (dir / "limit.h5").string() + "' --threads 2");
+  ::unsetenv("OMP_THREAD_LIMIT");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("OpenMP gave a team of 1 where 2 threads were asked for"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "limit.h5"));
   std::filesystem::remove_all(dir);
 }
 

@@ -82,6 +82,26 @@ struct Carry {
   bool flip;       // a/b swapped relative to the old entry (ξ changes sign)
 };
 
+// Every parallel loop splits the particles into s_.threads fixed shares (owned_range); a
+// team with fewer threads than asked (OMP_THREAD_LIMIT, OMP_DYNAMIC, a nested region) would
+// leave the missing threads' shares unmoved without a word. So dynamic teams are switched off
+// and the team size checked once, before anything runs.
+void check_thread_team(int threads) {
+  omp_set_dynamic(0);
+  int team = 0;
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
+  if (team != threads)
+    throw core::InputError(
+        "OpenMP gave a team of " + std::to_string(team) + " where " + std::to_string(threads) +
+            " threads were asked for (OMP_THREAD_LIMIT is " +
+            std::to_string(omp_get_thread_limit()) + ")",
+        "--threads", "ask for at most that many threads or raise OMP_THREAD_LIMIT");
+}
+
 }  // namespace
 
 Dem::Dem(Particles particles, const Material& soil, const Material& drill_material,
@@ -97,6 +117,7 @@ Dem::Dem(Particles particles, const Material& soil, const Material& drill_materi
   pd_ = mix(soil_, drill_mat_, drill_mat_.friction, drill_mat_.rolling_friction,
             drill_mat_.restitution, damping);
   s_.threads = std::max(1, s_.threads);
+  check_thread_team(s_.threads);
   const std::size_t n = p_.size();
   wall_shear_.assign(3 * n, 0.0);
   floor_shear_.assign(3 * n, 0.0);
@@ -727,8 +748,7 @@ void Dem::pair_forces() {
     tsum_[static_cast<std::size_t>(t)].dissipated_power = dissipated;
 #pragma omp barrier
     // Fixed-order reduction of the per-thread buffers into the particle arrays.
-    const std::size_t q0 = na * t / T, q1 = na * (t + 1) / T;
-    for (std::size_t q = q0; q < q1; ++q) {
+    for (auto [q, q1] = owned_range(t); q < q1; ++q) {
       double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
       for (int u = 0; u < T; ++u) {
         const auto [ulo, uhi] = buffer_rows_[static_cast<std::size_t>(u)];
