@@ -104,7 +104,7 @@ std::vector<Candidate> default_candidate_library() {
        {{"heat.sensor_lag.time_constant_s", "s", 0.1, 60.0, true}}},
       {"contact_conductance",
        "miscalibration",
-       "contact_conduction",
+       "bit_conductance",
        "contact conductance through the real shear modulus of the contact-radius correction "
        "(a ~ G_real^(-1/3))",
        {},
@@ -119,7 +119,7 @@ std::vector<Candidate> default_candidate_library() {
        {{"heat.friction.drill_fraction", "1", 0.0, 1.0, false}}},
       {"soil_conductivity",
        "miscalibration",
-       "contact_conduction",
+       "bit_conductance",
        "particle thermal conductivity K_p",
        {},
        {},
@@ -131,20 +131,24 @@ std::vector<Candidate> default_candidate_library() {
        {},
        {},
        {{"materials.soil.specific_heat", "J/(kg K)", 200.0, 1000.0, false}}},
+      // The drill's ranges span the materials of `icedrill select` at 77-293 K (k from
+      // Ti-6Al-4V at 77 K, 3.5 W/(m K), to aluminium 7075, 130; c_p from 304 stainless at 77 K,
+      // 205 J/(kg K), and WC-6Co, 216, to aluminium 7075 at 293 K, 960), wider than the paper's
+      // design region (K_g 5-50, C_g 400-800).
       {"drill_conductivity",
        "miscalibration",
-       "",
+       "bit_conductance",
        "drill thermal conductivity K_g",
        {},
        {},
-       {{"materials.drill.thermal_conductivity", "W/(m K)", 5.0, 50.0, false}}},
+       {{"materials.drill.thermal_conductivity", "W/(m K)", 3.0, 150.0, true}}},
       {"drill_specific_heat",
        "miscalibration",
-       "",
+       "bit_conductance",
        "drill specific heat C_g",
        {},
        {},
-       {{"materials.drill.specific_heat", "J/(kg K)", 400.0, 800.0, false}}},
+       {{"materials.drill.specific_heat", "J/(kg K)", 200.0, 1000.0, true}}},
   };
   for (const auto& c : lib) c.validate();
   return lib;

@@ -74,26 +74,31 @@ LANES = [
     {"name": "contact_g_hi", "effect": "contact_conductance",
      "path": "heat.contact_conduction.real_shear_modulus", "value": 1e9,
      "set": {"heat.contact_conduction.real_shear_modulus": 1e9}},
+    # Version 2 (session 8): the conduction-type magnitudes are several packing spreads (the
+    # bit's change over the second differs by about 20 % between beds): factors on the bit's
+    # change (through the harmonic mean of K_p and K_g over C_g) of 0.35 / 0.15 (soil k 8, 3),
+    # 0.39 / 2.0 (drill k 8, 120) and 1.7 / 2.4 (drill c_p 350, 250). Version 1 had 25 / 100,
+    # 12 / 45 and 450 / 780 (factors 0.73-1.32, one or two spreads).
     {"name": "soil_k_lo", "effect": "soil_conductivity",
-     "path": "materials.soil.thermal_conductivity", "value": 25.0,
-     "set": {"materials.soil.thermal_conductivity": 25.0}},
+     "path": "materials.soil.thermal_conductivity", "value": 8.0,
+     "set": {"materials.soil.thermal_conductivity": 8.0}},
     {"name": "soil_k_hi", "effect": "soil_conductivity",
-     "path": "materials.soil.thermal_conductivity", "value": 100.0,
-     "set": {"materials.soil.thermal_conductivity": 100.0}},
+     "path": "materials.soil.thermal_conductivity", "value": 3.0,
+     "set": {"materials.soil.thermal_conductivity": 3.0}},
     {"name": "soil_cp_lo", "effect": "soil_specific_heat", "path": "materials.soil.specific_heat",
      "value": 400.0, "set": {"materials.soil.specific_heat": 400.0}},
     {"name": "soil_cp_hi", "effect": "soil_specific_heat", "path": "materials.soil.specific_heat",
      "value": 900.0, "set": {"materials.soil.specific_heat": 900.0}},
     {"name": "drill_k_lo", "effect": "drill_conductivity",
-     "path": "materials.drill.thermal_conductivity", "value": 12.0,
-     "set": {"materials.drill.thermal_conductivity": 12.0}},
+     "path": "materials.drill.thermal_conductivity", "value": 8.0,
+     "set": {"materials.drill.thermal_conductivity": 8.0}},
     {"name": "drill_k_hi", "effect": "drill_conductivity",
-     "path": "materials.drill.thermal_conductivity", "value": 45.0,
-     "set": {"materials.drill.thermal_conductivity": 45.0}},
+     "path": "materials.drill.thermal_conductivity", "value": 120.0,
+     "set": {"materials.drill.thermal_conductivity": 120.0}},
     {"name": "drill_cp_lo", "effect": "drill_specific_heat", "path": "materials.drill.specific_heat",
-     "value": 450.0, "set": {"materials.drill.specific_heat": 450.0}},
+     "value": 350.0, "set": {"materials.drill.specific_heat": 350.0}},
     {"name": "drill_cp_hi", "effect": "drill_specific_heat", "path": "materials.drill.specific_heat",
-     "value": 780.0, "set": {"materials.drill.specific_heat": 780.0}},
+     "value": 250.0, "set": {"materials.drill.specific_heat": 250.0}},
     # outside the library: the initial temperature field is not a candidate
     {"name": "ool_warm_pocket", "effect": "out_of_library",
      "description": "a warm inclusion (-60 C) under the bit centre, met by the bit after ~0.4 s",
@@ -159,8 +164,12 @@ def read_csv(path):
 # Thermocouple noise of the recordings. The benchmark's run lasts 1 s and its temperatures
 # change by millikelvin, so the noise is scaled to that (a rig's thermocouple would add about
 # 0.05 K); what matters for the test is its structure (AR(1) + white, offset, quantisation)
-# and its size against the effects (every effect peak >= 4 sd, checked below).
-NOISE = {"phi": 0.8, "ar_sd": 2.5e-4, "white_sd": 1.5e-4, "quantum": 1.0e-4,
+# and its size against the effects (every effect peak >= 4 sd, checked below). Version 2 has
+# 0.4 times version 1's sd (2.5e-4 AR + 1.5e-4 white, quantum 1e-4): the weakest effect of the
+# shaft sensor (radiation at emissivity 0.5, a 1.3 mK ramp, 0.38 mK rms once the sensor offset
+# is removed) was 1.3 noise sd rms there, which bounds the RMSE improvement any diagnosis can
+# show below 3.
+NOISE = {"phi": 0.8, "ar_sd": 1.0e-4, "white_sd": 0.6e-4, "quantum": 0.4e-4,
          "offset_sd": 2e-3}
 # Lanes simulated in the truth runs but not made into cases: at the bit their effect within the
 # 1-s run is below 4 noise sd (drive power, contact conductance through G_real, which in 1 s
@@ -169,8 +178,10 @@ NOISE = {"phi": 0.8, "ar_sd": 2.5e-4, "white_sd": 1.5e-4, "quantum": 1.0e-4,
 UNUSED = {"drive_power_lo", "drive_power_hi", "contact_g_lo", "contact_g_hi", "soil_cp_lo",
           "soil_cp_hi", "tdep_properties"}
 SENSORS = ["bit", "element_6"]
-NOISE_SEEDS = {"a": [11], "b": [21]}  # two noise seeds per (effect, magnitude): one per run
-NULL_SEEDS = {"a": [101, 102, 103, 104, 105], "b": [201, 202, 203, 204, 205]}
+# Two noise seeds per (effect, magnitude): one per run. Version 2's seeds are new (version 1:
+# 11, 21; nulls 101-105, 201-205).
+NOISE_SEEDS = {"a": [12], "b": [22]}
+NULL_SEEDS = {"a": [111, 112, 113, 114, 115], "b": [211, 212, 213, 214, 215]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
