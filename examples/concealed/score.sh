@@ -7,7 +7,7 @@
 # recording and the baseline scenario. The mechanical run of the baseline is made once and
 # stored (--run $OUT/baseline.trace), so the cases share it. Only the scoring step at the end
 # reads truth/cases.json. The diagnosis simulates the baseline on REALISATIONS other bed seeds
-# too (default 5; their mechanical runs are stored beside the baseline's as
+# too (default 10; their mechanical runs are stored beside the baseline's as
 # baseline.trace.realisation-K and shared as well), so that the packing randomness is part of
 # its noise model (docs/diagnose.md, "Bed realisation"); REALISATIONS=0 scores without.
 # Environment: ICEDRILL (binary), OUT (work folder), THREADS (for the mechanical runs), CASES (a
@@ -18,7 +18,7 @@ root="$(cd "$here/../.." && pwd)"
 icedrill="${ICEDRILL:-$root/build/bin/icedrill}"
 out="${OUT:-${TMPDIR:-/tmp}/icedrill-concealed}"
 threads="${THREADS:-1}"
-realisations="${REALISATIONS:-5}"
+realisations="${REALISATIONS:-10}"
 mkdir -p "$out"
 
 cases="${CASES:-$(cd "$here/cases" && ls *.csv | sed 's/\.csv$//')}"
