@@ -193,5 +193,39 @@ TEST(SimulateCli, DryRunJsonAndBadInput) {
   std::filesystem::remove_all(dir);
 }
 
+// A run file whose attributes outgrow an HDF5 object header (64 KiB): the scenario and the
+// end-of-run results of a run with many thermal lanes (a 54-lane campaign's results are about
+// 65 KB). The original file format refuses such an attribute; the run file uses a later one.
+TEST(SimulateCli, ManyLanesFitTheRunFile) {
+  const auto dir = icedrill::testing::temp_dir("simlanes");
+  core::Json doc = small_doc((dir / "cache").string());
+  doc["heat"] = {{"terms", {"contact_conduction", "drill_conduction", "friction", "drill_axial"}},
+                 {"thermal_dt_s", 0.001},
+                 {"lanes", core::Json::array()}};
+  const int lanes = 240;
+  for (int l = 0; l < lanes; ++l)
+    doc["heat"]["lanes"].push_back(
+        {{"name", "conductivity_" + std::to_string(l)},
+         {"set", {{"materials.soil.thermal_conductivity", 1.0 + 0.4137 * l}}}});
+  const auto file = dir / "s.json";
+  { std::ofstream(file) << doc.dump(); }
+  const auto run = dir / "run.h5";
+  auto r = icedrill::testing::run_cli("simulate -s '" + file.string() + "' -o '" + run.string() +
+                                      "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const core::Json s = core::Json::parse(r.out);
+  ASSERT_EQ(s["lanes"].size(), static_cast<std::size_t>(lanes));
+  EXPECT_GT(s["lanes"].dump().size(), 65536u);  // what /heat's results attribute holds
+  ASSERT_TRUE(std::filesystem::exists(run));
+  // The file reads back: every lane's series exported from it.
+  r = icedrill::testing::run_cli("diagnose --export-lanes '" + run.string() + "' -o '" +
+                                 (dir / "lanes").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "lanes" / "conductivity_0.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "lanes" /
+                                      ("conductivity_" + std::to_string(lanes - 1) + ".csv")));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace icedrill::engine

@@ -96,7 +96,14 @@ std::string snap_name(std::size_t k) {
 
 RunFileWriter::RunFileWriter(const std::string& path) : path_(path) {
   temp_ = core::temp_path_for(path).string();
-  file_ = H5Fcreate(temp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  // The HDF5 1.8 object format or later: an attribute of the original format must fit the
+  // object header (64 KiB), which the scenario or the lanes' end-of-run results of a campaign
+  // with many lanes outgrow (54 lanes: about 65 KB of results); later formats store large
+  // attributes outside the header.
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  file_ = H5Fcreate(temp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
   if (file_ < 0)
     throw core::InputError("cannot create the run file " + path, "",
                            "check that the folder exists and is writable");
