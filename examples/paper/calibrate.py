@@ -55,7 +55,10 @@ def main(results, table4, out_dir):
     centre = next(r for r in ccd if r["point_type"].startswith("center"))
     b0 = float(at[0.0][key(centre)][BIT])
     b1 = float(at[eta1][key(centre)][BIT])
-    eta_star = eta1 * (PAPER_BIT - b0) / (b1 - b0)
+    if not (math.isfinite(b0) and math.isfinite(b1)):
+        sys.exit(f"calibrate.py: the centre point's bit temperature is not a number ({b0}, {b1})")
+    # No drive power (the drill never loaded) leaves the bit deaf to eta: nothing to solve.
+    eta_star = eta1 * (PAPER_BIT - b0) / (b1 - b0) if b1 != b0 else math.inf
     report = {"centre_bit_c_at_eta0": b0, "centre_bit_c_at_eta1": b1, "eta1": eta1,
               "eta_star": eta_star}
     calibrated = 0.0 <= eta_star <= 1.0
