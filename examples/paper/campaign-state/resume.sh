@@ -56,5 +56,6 @@ nohup ./icedrill campaign -d design-calibration.csv -s reference.json -m map.jso
   --threads "$threads" --resume >> campaign.log 2>&1 &
 pid=$!
 sleep 2
-nohup "$here/stamp.sh" "$work" > /dev/null 2>&1 &
+# One stamper per work folder (one left from a campaign killed and resumed at once goes on).
+pgrep -f "stamp.sh $work\$" > /dev/null || nohup "$here/stamp.sh" "$work" > /dev/null 2>&1 &
 echo "campaign running (pid $pid) in $work; progress in $work/campaign.log"
