@@ -58,10 +58,11 @@ def main(results, table4, out_dir):
     if not (math.isfinite(b0) and math.isfinite(b1)):
         sys.exit(f"calibrate.py: the centre point's bit temperature is not a number ({b0}, {b1})")
     # No drive power (the drill never loaded) leaves the bit deaf to eta: nothing to solve.
-    eta_star = eta1 * (PAPER_BIT - b0) / (b1 - b0) if b1 != b0 else math.inf
+    # (calibration.json then says eta_star null: strict JSON has no Infinity.)
+    eta_star = eta1 * (PAPER_BIT - b0) / (b1 - b0) if b1 != b0 else None
     report = {"centre_bit_c_at_eta0": b0, "centre_bit_c_at_eta1": b1, "eta1": eta1,
               "eta_star": eta_star}
-    calibrated = 0.0 <= eta_star <= 1.0
+    calibrated = eta_star is not None and 0.0 <= eta_star <= 1.0
     use = eta_star if calibrated else 0.0
     if not calibrated:
         cal = sorted((float(r["Gr"]), float(r[BIT])) for r in rows
