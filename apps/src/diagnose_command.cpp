@@ -34,6 +34,7 @@ struct DiagnoseArgs {
   int threads = 1;
   int window = 10;
   int realisations = 0;
+  bool no_timing = false;
   bool json = false;
 };
 
@@ -241,7 +242,9 @@ void run_diagnose(const DiagnoseArgs& a) {
       }
     }
   }
-  const Attribution att = attribute(rec, sim, candidates, {}, realisations);
+  AttributionOptions options;
+  options.realisation_timing = !a.no_timing;
+  const Attribution att = attribute(rec, sim, candidates, options, realisations);
   DiagnosisReport report = make_report(rec, att);
   report.json["engine"] = {{"particles", trace->context.radius.size()},
                            {"replay_steps", trace->steps.size()},
@@ -290,6 +293,9 @@ void setup_diagnose_command(CLI::App& root) {
                   "other bed seeds to simulate the baseline on (0, or 2-16): their spread is "
                   "the packing randomness a mismatch must exceed (docs/diagnose.md)")
       ->capture_default_str();
+  cmd->add_flag("--no-timing", args->no_timing,
+               "with --realisations: leave out the contact-timing term (a bed's delay as its "
+               "own random effect; docs/diagnose.md)");
   cmd->add_option("--export-lanes", args->export_lanes,
                   "write every heat lane of an icedrill simulate run.h5 as a recording-format "
                   "CSV into -o DIR and stop");

@@ -46,6 +46,18 @@ void add_residual_stats(FitStats& st, const std::string& sensor, const std::vect
   if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
 }
 
+// d x/dt on the recording's times (central differences, one-sided at the ends).
+std::vector<double> time_derivative(const std::vector<double>& x, const std::vector<double>& t) {
+  const std::size_t n = x.size();
+  std::vector<double> d(n, 0.0);
+  if (n < 2) return d;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i == 0 ? 0 : i - 1, hi = i + 1 < n ? i + 1 : n - 1;
+    d[i] = (x[hi] - x[lo]) / (t[hi] - t[lo]);
+  }
+  return d;
+}
+
 // A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
 // thermocouple's resolution).
 constexpr double kVarianceFloor = 1e-12;
@@ -66,6 +78,11 @@ struct Objective {
   // β_j ~ N(0, 1)). Full recording length, per sensor.
   Prediction shift;
   std::vector<Prediction> shapes;
+  // Contact timing (docs/diagnose.md, "Bed realisation"): one more random effect, a shift in
+  // time of the whole prediction, δ ~ N(0, timing_sd_s²), to first order −δ dp/dt with p the
+  // prediction moved to the ensemble mean; 0 without an ensemble. `times` are the recording's.
+  double timing_sd_s = 0.0;
+  const std::vector<double>* times = nullptr;
 
   FitStats evaluate(const Prediction& pred) const {
     if (!shapes.empty()) return evaluate_with_realisations(pred);
@@ -116,6 +133,55 @@ struct Objective {
     return st;
   }
 
+  // The bed's share of an estimate's uncertainty (docs/diagnose.md, "Intervals and the bed"):
+  // the recording's bed is one more draw, and its deviation from the ensemble moves the
+  // generalised-least-squares estimate of the fit's search coordinates u by
+  // δu = (JᵀWJ)⁻¹ JᵀW s for a deviation s. Over the member shapes (timing taken out, scaled to
+  // a new bed) this returns Σ_k δu_k δu_kᵀ. jac[j]: ∂prediction/∂u_j per sensor on the
+  // recording's times; W: each sensor's whitening filter with the offset projected out,
+  // weighted by the fit's innovation variance (of the residual with the realisation term
+  // removed). Zero without an ensemble.
+  Eigen::MatrixXd bed_covariance(const std::vector<Prediction>& jac, const Prediction& fitted,
+                                 const FitStats& st) const {
+    const long d = long(jac.size());
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
+    if (shapes.empty() || d == 0) return cov;
+    const long m = long(shapes.size());
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d, d), r = Eigen::MatrixXd::Zero(d, m);
+    for (const auto& sensor : rec->sensors) {
+      double ld = 0.0;
+      const std::vector<double> z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
+      double z11 = 0.0;
+      for (double v : z1) z11 += v * v;
+      auto white = [&](const std::vector<double>& x) {
+        std::vector<double> z = whiten(sensor.name, std::vector<double>(x.begin(), x.begin() + long(rows)), ld);
+        double c = 0.0;
+        for (std::size_t i = 0; i < z.size(); ++i) c += z[i] * z1[i];
+        c = z11 > 0.0 ? c / z11 : 0.0;
+        Eigen::VectorXd out(long(z.size()));
+        for (std::size_t i = 0; i < z.size(); ++i) out[long(i)] = z[i] - c * z1[i];
+        return out;
+      };
+      std::vector<double> res(rows);
+      const auto& p = fitted.at(sensor.name);
+      const auto real = st.realisation_c.find(sensor.name);
+      for (std::size_t i = 0; i < rows; ++i) {
+        res[i] = sensor.values_c[i] - p[i] -
+                 (real != st.realisation_c.end() ? real->second[i] : 0.0);
+      }
+      const Eigen::VectorXd zr = white(res);
+      const double s2 = std::max(zr.squaredNorm() / double(zr.size()), kVarianceFloor);
+      Eigen::MatrixXd zj(zr.size(), d), zs(zr.size(), m);
+      for (long j = 0; j < d; ++j) zj.col(j) = white(jac[std::size_t(j)].at(sensor.name));
+      for (long k = 0; k < m; ++k) zs.col(k) = white(shapes[std::size_t(k)].at(sensor.name));
+      g += zj.transpose() * zj / s2;
+      r += zj.transpose() * zs / s2;
+    }
+    const Eigen::MatrixXd du = g.ldlt().solve(r);
+    cov = du * du.transpose();
+    return cov;
+  }
+
  private:
   // The sensor's whitening filter applied to x (rows [0, rows)); log_det: Σ ln F_t of the
   // Kalman filter (0 for the AR filter, whose innovations are conditional on its first p).
@@ -135,7 +201,8 @@ struct Objective {
   // (exact for the final σ²).
   FitStats evaluate_with_realisations(const Prediction& pred) const {
     FitStats st;
-    const std::size_t m = shapes.size();
+    const std::size_t members = shapes.size();
+    const std::size_t m = members + (timing_sd_s > 0.0 ? 1 : 0);
     struct Part {
       std::string name;
       std::vector<double> raw, e;  // y − p, and y − p − shift
@@ -173,9 +240,11 @@ struct Objective {
       pt.b.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
       pt.zb.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
       for (std::size_t j = 0; j < m; ++j) {
-        const auto& col = shapes[j].at(sensor.name);
-        const std::vector<double> zc =
-            whiten(sensor.name, std::vector<double>(col.begin(), col.begin() + long(rows)), ld);
+        const std::vector<double> col =
+            j < members ? std::vector<double>(shapes[j].at(sensor.name).begin(),
+                                              shapes[j].at(sensor.name).begin() + long(rows))
+                        : timing_shape(p, sh, rows);
+        const std::vector<double> zc = whiten(sensor.name, col, ld);
         const std::vector<double> pc = project(zc);
         for (std::size_t i = 0; i < nz; ++i) {
           pt.zb(long(i), long(j)) = zc[i];
@@ -234,9 +303,14 @@ struct Objective {
       st.offset_c[pt.name] = offset;
       const auto& sh = shift.at(pt.name);
       std::vector<double> real(sh);
-      for (std::size_t j = 0; j < m; ++j) {
+      for (std::size_t j = 0; j < members; ++j) {
         const auto& col = shapes[j].at(pt.name);
         for (std::size_t i = 0; i < real.size(); ++i) real[i] += beta[long(j)] * col[i];
+      }
+      if (m > members) {
+        const std::vector<double> col = timing_shape(pred.at(pt.name), sh, real.size());
+        for (std::size_t i = 0; i < real.size(); ++i) real[i] += beta[long(members)] * col[i];
+        st.timing_shift_s = beta[long(members)] * timing_sd_s;
       }
       double sq = 0.0;
       for (std::size_t i = 0; i < rows; ++i) {
@@ -256,6 +330,18 @@ struct Objective {
     }
     st.rmse_all_c = std::sqrt(st.rmse_all_c / static_cast<double>(rows * rec->sensors.size()));
     return st;
+  }
+
+  // −timing_sd_s · d(p + shift)/dt on the first `count` samples: the change that a delay of one
+  // timing sd makes to the moved prediction.
+  std::vector<double> timing_shape(const std::vector<double>& p, const std::vector<double>& sh,
+                                   std::size_t count) const {
+    std::vector<double> moved(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) moved[i] = p[i] + sh[i];
+    std::vector<double> col = time_derivative(moved, *times);
+    col.resize(count);
+    for (double& v : col) v *= -timing_sd_s;
+    return col;
   }
 };
 
@@ -424,7 +510,7 @@ class CandidateFitter {
   std::map<std::vector<double>, double> cache_;
 
   friend void intervals(CandidateFitter&, const Candidate&, const std::vector<double>&, double,
-                        CandidateFit&);
+                        const Eigen::MatrixXd&, CandidateFit&);
 };
 
 // Where, between u_hat and `bound`, −2 log L rises by the χ²₁ 95 % quantile.
@@ -451,17 +537,28 @@ double dvalue_du(const CandidateParameter& p, double u) {
   return p.log_scale ? v * (std::log(p.upper) - std::log(p.lower)) : p.upper - p.lower;
 }
 
+// `bed`: the bed's covariance of u (Objective::bed_covariance), added to the likelihood's: in
+// 1-D each half-width of the profile interval is combined in quadrature with z·sd_bed, in 2-D
+// the Hessian covariance and the bed's are summed.
 void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<double>& u,
-               double dispersion, CandidateFit& out) {
+               double dispersion, const Eigen::MatrixXd& bed, CandidateFit& out) {
   const std::size_t d = cand.parameters.size();
   out.correlation.assign(d, std::vector<double>(d, 0.0));
   for (std::size_t i = 0; i < d; ++i) out.correlation[i][i] = 1.0;
+  const bool with_bed = bed.size() > 0 && bed.trace() > 0.0;
   if (d == 1) {
     const double f0 = fit.value(u);
     const double target = f0 + kChi2_95_1 * dispersion;
     bool hit_lo = false, hit_hi = false;
-    const double ulo = profile_end(fit, u[0], 0.0, target, hit_lo);
-    const double uhi = profile_end(fit, u[0], 1.0, target, hit_hi);
+    double ulo = profile_end(fit, u[0], 0.0, target, hit_lo);
+    double uhi = profile_end(fit, u[0], 1.0, target, hit_hi);
+    const double bed_half = with_bed ? kZ975 * std::sqrt(bed(0, 0)) : 0.0;
+    if (with_bed) {
+      ulo = std::max(0.0, u[0] - std::hypot(u[0] - ulo, bed_half));
+      uhi = std::min(1.0, u[0] + std::hypot(uhi - u[0], bed_half));
+      hit_lo = hit_lo || ulo <= 0.0;
+      hit_hi = hit_hi || uhi >= 1.0;
+    }
     ParameterEstimate e;
     e.path = cand.parameters[0].path;
     e.unit = cand.parameters[0].unit;
@@ -471,7 +568,8 @@ void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<do
     // Standard error from the profile's width (exact for a quadratic profile).
     e.se = std::abs(e.upper95 - e.lower95) / (2.0 * kZ975);
     e.at_bound = hit_lo || hit_hi || u[0] <= 1e-6 || u[0] >= 1.0 - 1e-6;
-    e.method = "profile_likelihood";
+    e.method = with_bed ? "profile_likelihood+bed" : "profile_likelihood";
+    e.bed_se = with_bed ? std::sqrt(bed(0, 0)) * dvalue_du(cand.parameters[0], u[0]) : 0.0;
     out.estimates.push_back(e);
     return;
   }
@@ -495,6 +593,11 @@ void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<do
       cov[0][0] = 2 * dispersion * fyy / det;
       cov[1][1] = 2 * dispersion * fxx / det;
       cov[0][1] = cov[1][0] = -2 * dispersion * fxy / det;
+      if (with_bed) {
+        for (int i = 0; i < 2; ++i) {
+          for (int j = 0; j < 2; ++j) cov[i][j] += bed(i, j);
+        }
+      }
       const double r = cov[0][1] / std::sqrt(cov[0][0] * cov[1][1]);
       out.correlation[0][1] = out.correlation[1][0] = r;
     }
@@ -504,7 +607,8 @@ void intervals(CandidateFitter& fit, const Candidate& cand, const std::vector<do
       e.path = p.path;
       e.unit = p.unit;
       e.value = to_value(p, u[i]);
-      e.method = "hessian";
+      e.method = with_bed ? "hessian+bed" : "hessian";
+      e.bed_se = with_bed ? std::sqrt(bed(long(i), long(i))) * dvalue_du(p, u[i]) : 0.0;
       const double su = std::sqrt(cov[i][i]);
       e.se = su * dvalue_du(p, u[i]);
       const double ulo = u[i] - kZ975 * su, uhi = u[i] + kZ975 * su;
@@ -539,7 +643,37 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   const std::vector<double> u = fitter.optimise();
   out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
   out.stats = obj.evaluate(out.fitted);
-  intervals(fitter, cand, u, out.stats.dispersion, out);
+  Eigen::MatrixXd bed;
+  if (!obj.shapes.empty() && !u.empty()) {
+    // ∂prediction/∂u by central differences (one-sided at a bound of the search box).
+    const double h = 0.01;
+    std::vector<SimSettings> sets;
+    std::vector<double> steps;
+    for (std::size_t j = 0; j < u.size(); ++j) {
+      std::vector<double> lo = u, hi = u;
+      hi[j] = std::min(1.0, u[j] + h);
+      lo[j] = std::max(0.0, u[j] - h);
+      sets.push_back(settings(cand, hi));
+      sets.push_back(settings(cand, lo));
+      steps.push_back(hi[j] - lo[j]);
+    }
+    const std::vector<Series> runs = sim.run_batch(sets);
+    std::vector<Prediction> jac;
+    for (std::size_t j = 0; j < u.size(); ++j) {
+      const Prediction a = on_times(runs[2 * j], rec, sim.describe());
+      const Prediction b = on_times(runs[2 * j + 1], rec, sim.describe());
+      Prediction dj;
+      for (const auto& [name, va] : a) {
+        std::vector<double> v(va.size());
+        for (std::size_t i = 0; i < v.size(); ++i) v[i] = (va[i] - b.at(name)[i]) / steps[j];
+        dj[name] = std::move(v);
+      }
+      jac.push_back(std::move(dj));
+    }
+    fitter.evaluations += int(sets.size());
+    bed = obj.bed_covariance(jac, out.fitted, out.stats);
+  }
+  intervals(fitter, cand, u, out.stats.dispersion, bed, out);
   out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));
   out.evaluations = fitter.evaluations + 1;
   return out;
@@ -593,13 +727,53 @@ double model_rmse(const FitStats& st, const std::string& sensor) {
   return it != st.rmse_adjusted_c.end() ? it->second : st.rmse_c.at(sensor);
 }
 
+// Each member's delay δ_k against the ensemble mean r̄: the least-squares fit of its deviation
+// d_k ≈ c_k,s − δ_k r̄'_s over all sensors (an offset per sensor, one delay per member). The
+// fitted delay part is taken out of the deviation in place; returns the delays.
+std::vector<double> split_delays(std::vector<Prediction>& deviations, const Prediction& mean,
+                                 const std::vector<double>& times) {
+  Prediction slope;  // r̄' centred per sensor
+  double ss = 0.0;
+  for (const auto& [name, r] : mean) {
+    std::vector<double> d = time_derivative(r, times);
+    const double mu = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
+    for (double& v : d) {
+      v -= mu;
+      ss += v * v;
+    }
+    slope[name] = std::move(d);
+  }
+  std::vector<double> delays;
+  for (auto& dev : deviations) {
+    double num = 0.0;
+    for (const auto& [name, g] : slope) {
+      const auto& d = dev.at(name);
+      for (std::size_t i = 0; i < d.size(); ++i) num += d[i] * g[i];
+    }
+    const double delay = ss > 0.0 ? -num / ss : 0.0;
+    for (const auto& [name, g] : slope) {
+      auto& d = dev.at(name);
+      for (std::size_t i = 0; i < d.size(); ++i) d[i] += delay * g[i];
+    }
+    delays.push_back(delay);
+  }
+  return delays;
+}
+
 // Sets up the objective's ensemble terms from the members' baselines (docs/diagnose.md, "Bed
-// realisation") and returns the rms spread per sensor.
+// realisation") and returns the rms spread per sensor. With `timing`, each member's delay is
+// split off its deviation and the delays' spread becomes the timing random effect; `delays`
+// receives them.
 std::map<std::string, double> set_realisations(Objective& obj, const Prediction& primary,
-                                               const std::vector<Prediction>& others) {
+                                               const std::vector<Prediction>& others,
+                                               const std::vector<double>& times, bool timing,
+                                               std::vector<double>& delays) {
   std::map<std::string, double> spread;
   obj.shift.clear();
   obj.shapes.clear();
+  obj.timing_sd_s = 0.0;
+  obj.times = &times;
+  delays.clear();
   if (others.empty()) return spread;
   std::vector<const Prediction*> members{&primary};
   for (const auto& o : others) members.push_back(&o);
@@ -607,6 +781,7 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
   // Covariance of a new realisation about the mean of m: (1 + 1/m) S, S the sample covariance.
   const double scale = std::sqrt((1.0 + 1.0 / m) / (m - 1.0));
   obj.shapes.assign(members.size(), Prediction{});
+  Prediction mean_of;
   for (const auto& [name, base] : primary) {
     const std::size_t n = base.size();
     std::vector<double> mean(n, 0.0);
@@ -622,11 +797,22 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
       for (std::size_t i = 0; i < n; ++i) {
         d[i] = members[k]->at(name)[i] - mean[i];
         var += d[i] * d[i] / ((m - 1.0) * static_cast<double>(n));
-        d[i] *= scale;
       }
       obj.shapes[k][name] = std::move(d);
     }
     spread[name] = std::sqrt(var);
+    mean_of[name] = std::move(mean);
+  }
+  if (timing) {
+    delays = split_delays(obj.shapes, mean_of, times);
+    double sq = 0.0;
+    for (double d : delays) sq += d * d;
+    obj.timing_sd_s = scale * std::sqrt(sq);
+  }
+  for (auto& shape : obj.shapes) {
+    for (auto& [name, d] : shape) {
+      for (double& v : d) v *= scale;
+    }
   }
   return spread;
 }
@@ -686,7 +872,10 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   if (!realisations.empty()) {
     std::vector<Prediction> others;
     for (const auto& r : realisations) others.push_back(on_times(r, recording, "a realisation"));
-    out.realisation_sd_c = set_realisations(obj, out.baseline_prediction, others);
+    out.realisation_sd_c =
+        set_realisations(obj, out.baseline_prediction, others, recording.time_s,
+                         options.realisation_timing, out.realisation_delays_s);
+    out.timing_sd_s = obj.timing_sd_s;
     out.realisation_members = static_cast<int>(others.size()) + 1;
   }
   FitStats white_base = obj.evaluate(out.baseline_prediction);
@@ -922,7 +1111,10 @@ core::Json Attribution::to_json(const Recording& recording) const {
   j["reason"] = reason;
   j["simulator"] = simulator;
   j["simulations"] = evaluations;
-  j["bed_realisations"] = {{"members", realisation_members}, {"spread_sd_c", realisation_sd_c}};
+  j["bed_realisations"] = {{"members", realisation_members},
+                           {"spread_sd_c", realisation_sd_c},
+                           {"timing_sd_s", timing_sd_s},
+                           {"member_delays_s", realisation_delays_s}};
   auto stats_json = [](const FitStats& s) {
     return core::Json{{"minus2loglik", s.minus2loglik},
                       {"bic", s.bic},
@@ -936,6 +1128,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
                       {"dispersion", s.dispersion},
                       {"rmse_realisation_adjusted_c", s.rmse_adjusted_c},
                       {"realisation_effects", s.realisation_effects},
+                      {"timing_shift_s", s.timing_shift_s},
                       {"ljung_box",
                        {{"q", s.whiteness.q},
                         {"lags", s.whiteness.lags},
@@ -973,6 +1166,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
                                   {"ci95", {e.lower95, e.upper95}},
                                   {"se", std::isfinite(e.se) ? core::Json(e.se) : core::Json()},
                                   {"at_bound", e.at_bound},
+                                  {"bed_se", e.bed_se},
                                   {"method", e.method}});
       }
     }

@@ -14,9 +14,9 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 8 and 9, run b with timestep_fraction 0.15 instead of 0.2: a different
-packing and contact history, so the diagnosis cannot win by reproducing the truth's
-numerics (the "inverse crime").
+from bed seeds 10 and 11 (version 3; versions 1 and 2: 8 and 9), run b with
+timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
+diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
 """
 import json
 import math
@@ -31,9 +31,11 @@ ICEDRILL = os.environ.get("ICEDRILL", os.path.join(ROOT, "build", "bin", "icedri
 BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial"]
 
 # Truth runs: bed seed and solver changes against baseline.json (bed seed 7, fraction 0.2).
+# Version 3 (session 9) has new truth beds, made after the diagnosis gained its contact-timing
+# term on version 2's beds (8 and 9), so that the score is again on beds nobody looked at.
 RUNS = {
-    "a": {"bed.seed": 8},
-    "b": {"bed.seed": 9, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 10},
+    "b": {"bed.seed": 11, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -178,10 +180,10 @@ NOISE = {"phi": 0.8, "ar_sd": 1.0e-4, "white_sd": 0.6e-4, "quantum": 0.4e-4,
 UNUSED = {"drive_power_lo", "drive_power_hi", "contact_g_lo", "contact_g_hi", "soil_cp_lo",
           "soil_cp_hi", "tdep_properties"}
 SENSORS = ["bit", "element_6"]
-# Two noise seeds per (effect, magnitude): one per run. Version 2's seeds are new (version 1:
-# 11, 21; nulls 101-105, 201-205).
-NOISE_SEEDS = {"a": [12], "b": [22]}
-NULL_SEEDS = {"a": [111, 112, 113, 114, 115], "b": [211, 212, 213, 214, 215]}
+# Two noise seeds per (effect, magnitude): one per run. Each version's seeds are new (version 1:
+# 11, 21, nulls 101-105, 201-205; version 2: 12, 22, nulls 111-115, 211-215).
+NOISE_SEEDS = {"a": [13], "b": [23]}
+NULL_SEEDS = {"a": [121, 122, 123, 124, 125], "b": [221, 222, 223, 224, 225]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -73,7 +74,9 @@ TEST(BedRealisation, AGapThePackingExplainsIsNoFalseAlarm) {
   EXPECT_GT(with.realisation_sd_c.at("bit"), 0.0);
   const core::Json j = with.to_json(rec);
   EXPECT_EQ(j["bed_realisations"]["members"].get<int>(), 5);
-  EXPECT_EQ(j["baseline"]["realisation_effects"].size(), 5u);
+  // One random effect per member and one for the contact timing.
+  EXPECT_EQ(j["baseline"]["realisation_effects"].size(), 6u);
+  EXPECT_EQ(j["bed_realisations"]["member_delays_s"].size(), 5u);
 }
 
 TEST(BedRealisation, AHeatTermBeyondThePackingIsStillNamed) {
@@ -109,6 +112,76 @@ TEST(BedRealisation, IdenticalMembersChangeNothing) {
   EXPECT_NEAR(with.baseline.minus2loglik, plain.baseline.minus2loglik,
               1e-6 * std::abs(plain.baseline.minus2loglik));
   for (double b : with.baseline.realisation_effects) EXPECT_EQ(b, 0.0);
+}
+
+// `s` delayed by `delay` seconds: the value at t is the original's at t − delay (held at the
+// first value before the start).
+Series delayed(const Series& s, double delay) {
+  Series out = s;
+  std::vector<double> at(s.time_s.size());
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    at[i] = std::clamp(s.time_s[i] - delay, s.time_s.front(), s.time_s.back());
+  }
+  for (auto& [name, v] : out.sensors_c) v = interpolate(s.time_s, s.sensors_c.at(name), at, 0.0, name);
+  return out;
+}
+
+TEST(BedRealisation, TheMembersDelaysAreMeasured) {
+  // Members that are the primary delayed: each member's reported delay is its own against the
+  // members' mean delay (0.3 s here), to first order in the delay.
+  const Series primary = LumpedSimulator().run({});
+  const std::vector<double> delays = {-1.0, 0.5, 1.5, 0.5};
+  std::vector<Series> others;
+  for (double d : delays) others.push_back(delayed(primary, d));
+  const Recording rec = recording_on_bed(1.0, {}, 34);
+  LumpedSimulator sim;
+  const Attribution a = attribute(rec, sim, default_candidate_library(), {}, others);
+  ASSERT_EQ(a.realisation_delays_s.size(), 5u);
+  const double mean = 0.3;
+  EXPECT_NEAR(a.realisation_delays_s[0], 0.0 - mean, 0.05);
+  for (std::size_t k = 0; k < delays.size(); ++k) {
+    EXPECT_NEAR(a.realisation_delays_s[k + 1], delays[k] - mean, 0.05) << k;
+  }
+  // sd of a new bed's delay: √((1 + 1/M) Σ δ² / (M − 1)) with M = 5.
+  double sq = 0.0;
+  for (double d : a.realisation_delays_s) sq += d * d;
+  EXPECT_NEAR(a.timing_sd_s, std::sqrt(1.2 * sq / 4.0), 1e-12);
+  EXPECT_GT(a.timing_sd_s, 0.8);
+  // Without the timing term there is no delay to report.
+  AttributionOptions off;
+  off.realisation_timing = false;
+  const Attribution b = attribute(rec, sim, default_candidate_library(), off, others);
+  EXPECT_TRUE(b.realisation_delays_s.empty());
+  EXPECT_EQ(b.timing_sd_s, 0.0);
+}
+
+TEST(BedRealisation, ALateBedIsNoFalseAlarm) {
+  // Beds that differ in conductance and in when the bit's contacts come, the two correlated
+  // in the members (the less conducting beds are the later ones); the rig's bed conducts as
+  // the primary but comes 1.5 s late (1.7 timing sd). Without the timing term a pure delay is
+  // improbable under the members' covariance and reads as missing physics; with it, the
+  // delay is a bed's.
+  const std::vector<std::pair<double, double>> beds = {
+      {0.97, 1.0}, {1.03, -1.0}, {0.985, 0.5}, {1.015, -0.5}};
+  std::vector<Series> others;
+  for (const auto& [scale, delay] : beds) {
+    others.push_back(delayed(LumpedSimulator(bed(scale)).run({}), delay));
+  }
+  LumpedTruthExtras extras;
+  extras.ripple = 0.03;
+  extras.ripple_period_s = 7.0;
+  const Series truth = delayed(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, extras).run({}), 1.5);
+  const Recording rec = make_recording(truth, 35);
+  LumpedSimulator sim;
+  AttributionOptions off;
+  off.realisation_timing = false;
+  const Attribution before = attribute(rec, sim, default_candidate_library(), off, others);
+  EXPECT_NE(before.verdict, "no_significant_missing_physics") << before.named;
+  const Attribution with = attribute(rec, sim, default_candidate_library(), {}, others);
+  EXPECT_EQ(with.verdict, "no_significant_missing_physics") << with.reason;
+  // The fitted delay of the rig's bed against the members' mean (0 s): about 1.5 s (the
+  // tolerance: first-order delay model, the truth's finer step and ripple, the noise).
+  EXPECT_NEAR(with.baseline.timing_shift_s, 1.5, 0.3);
 }
 
 }  // namespace

@@ -45,6 +45,10 @@ struct AttributionOptions {
   // ML) rather than the AR(p) fit: see noise_model.h.
   bool state_space_noise = true;
   bool refine_noise = true;  // refit the noise model on the best fit's residuals, refit all
+  // With a bed-realisation ensemble: model the beds' contact timing as its own random effect
+  // (a time shift of the prediction, its sd estimated from the members; docs/diagnose.md,
+  // "Bed realisation"). Off: the members' deviations alone, as before session 9.
+  bool realisation_timing = true;
   LocateOptions locate;
   NoiseOptions noise;
   void validate() const;
@@ -56,7 +60,11 @@ struct ParameterEstimate {
   double lower95 = 0.0, upper95 = 0.0;  // 95 % interval
   double se = 0.0;                      // standard error (Hessian), NaN when unavailable
   bool at_bound = false;                // estimate or interval end on the search bound
-  std::string method;                   // "profile_likelihood" or "hessian"
+  // With a bed-realisation ensemble: the standard error a new bed's deviation alone gives the
+  // estimate (included in the interval; 0 without an ensemble).
+  double bed_se = 0.0;
+  // "profile_likelihood" or "hessian", with "+bed" when the bed's share is included.
+  std::string method;
 };
 
 struct FitStats {
@@ -76,6 +84,7 @@ struct FitStats {
   std::map<std::string, std::vector<double>> realisation_c;
   std::vector<double> realisation_effects;
   std::map<std::string, double> rmse_adjusted_c;
+  double timing_shift_s = 0.0;  // the fitted contact-timing delay (0 without the timing term)
   LjungBox whiteness;  // pooled over sensors (the worst p-value)
   // Long-run / marginal variance of the prewhitened innovations (largest over sensors, at
   // least 1): what the fixed noise model did not whiten. Intervals are widened by it
@@ -124,6 +133,10 @@ struct Attribution {
   // sensor, the rms over time of the members' spread about their mean (K).
   int realisation_members = 0;
   std::map<std::string, double> realisation_sd_c;
+  // The members' delays against their mean (s) and the timing sd of a new bed (0 when the
+  // timing term is off or there is no ensemble).
+  std::vector<double> realisation_delays_s;
+  double timing_sd_s = 0.0;
 
   const CandidateFit* best() const { return ranked.empty() ? nullptr : &ranked.front(); }
   core::Json to_json(const Recording& recording) const;
