@@ -294,8 +294,8 @@ void setup_diagnose_command(CLI::App& root) {
                   "the packing randomness a mismatch must exceed (docs/diagnose.md)")
       ->capture_default_str();
   cmd->add_flag("--no-timing", args->no_timing,
-               "with --realisations: leave out the contact-timing term (a bed's delay as its "
-               "own random effect; docs/diagnose.md)");
+                "with --realisations: leave out the contact-timing term (a bed's delay as its "
+                "own random effect; docs/diagnose.md)");
   cmd->add_option("--export-lanes", args->export_lanes,
                   "write every heat lane of an icedrill simulate run.h5 as a recording-format "
                   "CSV into -o DIR and stop");

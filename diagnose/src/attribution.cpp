@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
@@ -133,6 +134,20 @@ struct Objective {
     return st;
   }
 
+  // x with its least-squares multiple of the whitened constant z1 removed (the offset
+  // projected out).
+  static std::vector<double> project_constant(std::vector<double> x,
+                                              const std::vector<double>& z1) {
+    double c = 0.0, z11 = 0.0;
+    for (std::size_t i = 0; i < z1.size(); ++i) {
+      c += x[i] * z1[i];
+      z11 += z1[i] * z1[i];
+    }
+    c = z11 > 0.0 ? c / z11 : 0.0;
+    for (std::size_t i = 0; i < z1.size(); ++i) x[i] -= c * z1[i];
+    return x;
+  }
+
   // The bed's share of an estimate's uncertainty (docs/diagnose.md, "Intervals and the bed"):
   // the recording's bed is one more draw, and its deviation from the ensemble moves the
   // generalised-least-squares estimate of the fit's search coordinates u by
@@ -151,23 +166,17 @@ struct Objective {
     for (const auto& sensor : rec->sensors) {
       double ld = 0.0;
       const std::vector<double> z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
-      double z11 = 0.0;
-      for (double v : z1) z11 += v * v;
       auto white = [&](const std::vector<double>& x) {
-        std::vector<double> z = whiten(sensor.name, std::vector<double>(x.begin(), x.begin() + long(rows)), ld);
-        double c = 0.0;
-        for (std::size_t i = 0; i < z.size(); ++i) c += z[i] * z1[i];
-        c = z11 > 0.0 ? c / z11 : 0.0;
-        Eigen::VectorXd out(long(z.size()));
-        for (std::size_t i = 0; i < z.size(); ++i) out[long(i)] = z[i] - c * z1[i];
-        return out;
+        const std::vector<double> z = project_constant(
+            whiten(sensor.name, std::vector<double>(x.begin(), x.begin() + long(rows)), ld), z1);
+        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(z.data(), long(z.size())));
       };
       std::vector<double> res(rows);
       const auto& p = fitted.at(sensor.name);
       const auto real = st.realisation_c.find(sensor.name);
       for (std::size_t i = 0; i < rows; ++i) {
-        res[i] = sensor.values_c[i] - p[i] -
-                 (real != st.realisation_c.end() ? real->second[i] : 0.0);
+        res[i] =
+            sensor.values_c[i] - p[i] - (real != st.realisation_c.end() ? real->second[i] : 0.0);
       }
       const Eigen::VectorXd zr = white(res);
       const double s2 = std::max(zr.squaredNorm() / double(zr.size()), kVarianceFloor);
@@ -227,15 +236,7 @@ struct Objective {
       pt.ze = whiten(sensor.name, pt.e, pt.log_det);
       pt.z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
       const std::size_t nz = pt.ze.size();
-      double z11 = 0.0;
-      for (double v : pt.z1) z11 += v * v;
-      auto project = [&](std::vector<double> x) {
-        double c = 0.0;
-        for (std::size_t i = 0; i < nz; ++i) c += x[i] * pt.z1[i];
-        c = z11 > 0.0 ? c / z11 : 0.0;
-        for (std::size_t i = 0; i < nz; ++i) x[i] -= c * pt.z1[i];
-        return x;
-      };
+      auto project = [&](std::vector<double> x) { return project_constant(std::move(x), pt.z1); };
       pt.a = project(pt.ze);
       pt.b.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
       pt.zb.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
@@ -872,9 +873,8 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   if (!realisations.empty()) {
     std::vector<Prediction> others;
     for (const auto& r : realisations) others.push_back(on_times(r, recording, "a realisation"));
-    out.realisation_sd_c =
-        set_realisations(obj, out.baseline_prediction, others, recording.time_s,
-                         options.realisation_timing, out.realisation_delays_s);
+    out.realisation_sd_c = set_realisations(obj, out.baseline_prediction, others, recording.time_s,
+                                            options.realisation_timing, out.realisation_delays_s);
     out.timing_sd_s = obj.timing_sd_s;
     out.realisation_members = static_cast<int>(others.size()) + 1;
   }

@@ -122,7 +122,8 @@ Series delayed(const Series& s, double delay) {
   for (std::size_t i = 0; i < at.size(); ++i) {
     at[i] = std::clamp(s.time_s[i] - delay, s.time_s.front(), s.time_s.back());
   }
-  for (auto& [name, v] : out.sensors_c) v = interpolate(s.time_s, s.sensors_c.at(name), at, 0.0, name);
+  for (auto& [name, v] : out.sensors_c)
+    v = interpolate(s.time_s, s.sensors_c.at(name), at, 0.0, name);
   return out;
 }
 

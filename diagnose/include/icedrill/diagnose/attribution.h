@@ -85,7 +85,7 @@ struct FitStats {
   std::vector<double> realisation_effects;
   std::map<std::string, double> rmse_adjusted_c;
   double timing_shift_s = 0.0;  // the fitted contact-timing delay (0 without the timing term)
-  LjungBox whiteness;  // pooled over sensors (the worst p-value)
+  LjungBox whiteness;           // pooled over sensors (the worst p-value)
   // Long-run / marginal variance of the prewhitened innovations (largest over sensors, at
   // least 1): what the fixed noise model did not whiten. Intervals are widened by it
   // (quasi-likelihood), so that a residual model discrepancy does not make them overconfident.
