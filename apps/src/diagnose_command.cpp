@@ -35,6 +35,7 @@ struct DiagnoseArgs {
   int window = 10;
   int realisations = 0;
   bool no_timing = false;
+  int member_replays = 2;
   bool json = false;
 };
 
@@ -146,6 +147,9 @@ void run_diagnose(const DiagnoseArgs& a) {
   if (a.threads < 1 || a.window < 1)
     throw core::InputError("--threads and --window must be at least 1", "icedrill diagnose",
                            "give positive counts");
+  if (a.member_replays < 0 || a.member_replays > 5)
+    throw core::InputError("--member-replays " + std::to_string(a.member_replays),
+                           "icedrill diagnose", "give 0 (off) to 5");
   if (a.realisations < 0 || a.realisations == 1 || a.realisations > 16)
     throw core::InputError("--realisations " + std::to_string(a.realisations), "icedrill diagnose",
                            "give 0 (none) or 2 to 16 other bed seeds (a spread needs at least "
@@ -214,7 +218,7 @@ void run_diagnose(const DiagnoseArgs& a) {
       }
     }
   }
-  std::vector<Series> realisations;
+  std::vector<std::unique_ptr<EngineSimulator>> member_sims;
   double realisation_cpu_s = 0.0;
   int realisations_reused = 0;
   for (std::size_t k = 1; k < jobs.size(); ++k) {
@@ -225,11 +229,11 @@ void run_diagnose(const DiagnoseArgs& a) {
                              j.path, "delete it and let icedrill diagnose --run write it again");
     realisations_reused += j.reused ? 1 : 0;
     realisation_cpu_s += j.reused ? 0.0 : j.trace->mechanical_cpu_s;
-    EngineSimulator simk(j.scenario, a.scenario, j.trace);
-    realisations.push_back(simk.run({}));
+    member_sims.push_back(std::make_unique<EngineSimulator>(j.scenario, a.scenario, j.trace));
     // As for the primary bed: every recorded sensor needs a value on every recording time
     // (another packing can leave the sample region empty for longer).
-    for (const auto& [sensor, values] : on_recording_times(realisations.back(), rec, j.path)) {
+    for (const auto& [sensor, values] :
+         on_recording_times(member_sims.back()->run({}), rec, j.path)) {
       for (std::size_t i = 0; i < values.size(); ++i) {
         if (!std::isfinite(values[i]))
           throw core::InputError("bed realisation " + std::to_string(k) + " (seed " +
@@ -244,7 +248,12 @@ void run_diagnose(const DiagnoseArgs& a) {
   }
   AttributionOptions options;
   options.realisation_timing = !a.no_timing;
-  const Attribution att = attribute(rec, sim, candidates, options, realisations);
+  options.member_replays = a.member_replays;
+  std::vector<Simulator*> members;
+  for (const auto& m : member_sims) members.push_back(m.get());
+  const Attribution att = attribute(rec, sim, candidates, options, members);
+  double member_cpu_s = 0.0;
+  for (const auto& m : member_sims) member_cpu_s += m->replay_cpu_s();
   DiagnosisReport report = make_report(rec, att);
   report.json["engine"] = {{"particles", trace->context.radius.size()},
                            {"replay_steps", trace->steps.size()},
@@ -257,6 +266,8 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"replay_cpu_s", sim.replay_cpu_s()},
                            {"realisations", a.realisations},
                            {"realisations_reused", realisations_reused},
+                           {"member_replays", a.member_replays},
+                           {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
   if (!figure_note.empty()) std::cerr << "icedrill: warning: " << figure_note << "\n";
@@ -296,6 +307,11 @@ void setup_diagnose_command(CLI::App& root) {
   cmd->add_flag("--no-timing", args->no_timing,
                 "with --realisations: leave out the contact-timing term (a bed's delay as its "
                 "own random effect; docs/diagnose.md)");
+  cmd->add_option("--member-replays", args->member_replays,
+                  "with --realisations: fits repeated per candidate with its own move to the "
+                  "beds' mean, replayed on every bed at its estimate (0: the baseline's move; "
+                  "docs/diagnose.md)")
+      ->capture_default_str();
   cmd->add_option("--export-lanes", args->export_lanes,
                   "write every heat lane of an icedrill simulate run.h5 as a recording-format "
                   "CSV into -o DIR and stop");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <utility>
 
@@ -627,8 +628,31 @@ double bic_of(const FitStats& st, int physics_params) {
   return st.minus2loglik + k * std::log(static_cast<double>(st.innovations));
 }
 
+// The move from the primary bed's prediction to the members' mean under `s`: every member
+// replayed with the same settings (docs/diagnose.md, "Member replays"). The members'
+// deviations (the random effects' shapes) and the timing sd stay the baseline's: they are the
+// prior of a bed's deviation, which a candidate must not be able to shrink.
+Prediction member_shift(const Recording& rec, Simulator& sim,
+                        const std::vector<Simulator*>& members, const SimSettings& s) {
+  const Prediction p = on_times(sim.run(s), rec, sim.describe());
+  const double m = static_cast<double>(members.size() + 1);
+  Prediction shift;
+  for (const auto& [name, v] : p) shift[name].assign(v.size(), 0.0);
+  for (Simulator* member : members) {
+    const Prediction q = on_times(member->run(s), rec, member->describe());
+    for (auto& [name, sh] : shift) {
+      const auto& qv = q.at(name);
+      const auto& pv = p.at(name);
+      for (std::size_t i = 0; i < sh.size(); ++i) sh[i] += (qv[i] - pv[i]) / m;
+    }
+  }
+  return shift;
+}
+
+// `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
 CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate& cand,
-                           const Objective& obj, const AttributionOptions& opt) {
+                           const Objective& obj, const AttributionOptions& opt,
+                           const std::vector<Simulator*>& members) {
   CandidateFit out;
   out.name = cand.name;
   out.kind = cand.kind;
@@ -640,12 +664,27 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
     if (!sim.supports_term(t)) out.supported = false;
   }
   if (!out.supported) return out;
-  CandidateFitter fitter(rec, sim, cand, obj, opt);
-  const std::vector<double> u = fitter.optimise();
+  // The fit's own objective: the shared one, whose move to the ensemble mean is the
+  // baseline's, until member replays give the candidate its own.
+  Objective own = obj;
+  auto fitter = std::make_unique<CandidateFitter>(rec, sim, cand, own, opt);
+  std::vector<double> u = fitter->optimise();
+  int evaluations = 0;
+  if (!members.empty() && !own.shapes.empty() && !u.empty()) {
+    // Fixed-point iteration: the move at the previous estimate, then the fit again with it.
+    for (int it = 0; it < opt.member_replays; ++it) {
+      own.shift = member_shift(rec, sim, members, settings(cand, u));
+      evaluations += fitter->evaluations + static_cast<int>(members.size()) + 1;
+      fitter = std::make_unique<CandidateFitter>(rec, sim, cand, own, opt);
+      u = fitter->optimise();
+      out.member_replays = it + 1;
+    }
+    if (out.member_replays > 0) out.ensemble_shift = own.shift;
+  }
   out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
-  out.stats = obj.evaluate(out.fitted);
+  out.stats = own.evaluate(out.fitted);
   Eigen::MatrixXd bed;
-  if (!obj.shapes.empty() && !u.empty()) {
+  if (!own.shapes.empty() && !u.empty()) {
     // ∂prediction/∂u by central differences (one-sided at a bound of the search box).
     const double h = 0.01;
     std::vector<SimSettings> sets;
@@ -671,12 +710,12 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
       }
       jac.push_back(std::move(dj));
     }
-    fitter.evaluations += int(sets.size());
-    bed = obj.bed_covariance(jac, out.fitted, out.stats);
+    fitter->evaluations += int(sets.size());
+    bed = own.bed_covariance(jac, out.fitted, out.stats);
   }
-  intervals(fitter, cand, u, out.stats.dispersion, bed, out);
+  intervals(*fitter, cand, u, out.stats.dispersion, bed, out);
   out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));
-  out.evaluations = fitter.evaluations + 1;
+  out.evaluations = evaluations + fitter->evaluations + 1;
   return out;
 }
 
@@ -854,9 +893,12 @@ void AttributionOptions::validate() const {
   }
 }
 
-Attribution attribute(const Recording& recording, Simulator& simulator,
-                      const std::vector<Candidate>& candidates, const AttributionOptions& options,
-                      const std::vector<Series>& realisations) {
+namespace {
+
+Attribution attribute_on(const Recording& recording, Simulator& simulator,
+                         const std::vector<Candidate>& candidates,
+                         const AttributionOptions& options, const std::vector<Series>& realisations,
+                         const std::vector<Simulator*>& members) {
   options.validate();
   gsl_set_error_handler_off();
   Attribution out;
@@ -882,12 +924,16 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   out.before = locate(recording, with_offsets(out.baseline_prediction, white_base), options.locate);
   for (const auto& s : out.before.sensors) obj.noise[s.sensor] = s.noise;
 
-  auto score_all = [&](std::vector<CandidateFit>& fits) {
+  // `replay`: give each candidate its own move to the ensemble mean (the final scoring only:
+  // the first, with refine_noise, serves the noise estimate).
+  const std::vector<Simulator*> none;
+  auto score_all = [&](std::vector<CandidateFit>& fits, bool replay) {
     out.baseline = obj.evaluate(out.baseline_prediction);
     out.baseline.bic = bic_of(out.baseline, 0);
     fits.clear();
     for (const auto& c : candidates) {
-      CandidateFit f = fit_candidate(recording, simulator, c, obj, options);
+      CandidateFit f =
+          fit_candidate(recording, simulator, c, obj, options, replay ? members : none);
       if (f.supported) f.delta_bic = out.baseline.bic - f.stats.bic;
       out.evaluations += f.evaluations;
       fits.push_back(std::move(f));
@@ -898,8 +944,9 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     });
   };
   std::vector<CandidateFit> fits;
-  score_all(fits);
-  if (options.refine_noise && !fits.empty() && fits.front().supported) {
+  const bool refine = options.refine_noise;
+  score_all(fits, !refine);
+  if (refine && !fits.empty() && fits.front().supported) {
     // The noise model from the located segments still carries the mismatch's shape; the best
     // fit's residual is the better estimate of the noise. All models are rescored with it so
     // that their BICs stay comparable.
@@ -914,7 +961,7 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
         obj.state_space[sn.name] = fit_ar1_plus_white(e);
       }
     }
-    score_all(fits);
+    score_all(fits, true);
   }
   out.noise = obj.noise;
   out.state_space = obj.state_space;
@@ -981,6 +1028,7 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
     if (cand != nullptr && split >= 4 * options.locate.min_segment &&
         n - split >= options.locate.min_segment) {
       Objective train = obj;
+      if (!best->ensemble_shift.empty()) train.shift = best->ensemble_shift;
       train.rows = split;
       CandidateFitter fitter(recording, simulator, *cand, train, options);
       const std::vector<double> u = fitter.optimise();
@@ -1101,6 +1149,23 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
   return out;
 }
 
+}  // namespace
+
+Attribution attribute(const Recording& recording, Simulator& simulator,
+                      const std::vector<Candidate>& candidates, const AttributionOptions& options,
+                      const std::vector<Series>& realisations) {
+  return attribute_on(recording, simulator, candidates, options, realisations, {});
+}
+
+Attribution attribute(const Recording& recording, Simulator& simulator,
+                      const std::vector<Candidate>& candidates, const AttributionOptions& options,
+                      const std::vector<Simulator*>& members) {
+  std::vector<Series> realisations;
+  realisations.reserve(members.size());
+  for (Simulator* m : members) realisations.push_back(m->run({}));
+  return attribute_on(recording, simulator, candidates, options, realisations, members);
+}
+
 core::Json Attribution::to_json(const Recording& recording) const {
   core::Json j;
   j["verdict"] = verdict;
@@ -1158,6 +1223,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
       c["signature_correlation_with_best"] = f.signature_correlation;
       c["parameter_correlation"] = f.correlation;
       c["simulations"] = f.evaluations;
+      c["member_replays"] = f.member_replays;
       c["estimates"] = core::Json::array();
       for (const auto& e : f.estimates) {
         c["estimates"].push_back({{"path", e.path},

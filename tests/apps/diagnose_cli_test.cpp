@@ -86,6 +86,7 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
   // A bed-realisation spread needs at least three beds: the scenario's and two others.
   expect_bad_input(setup("diag-real", series(0.0)), "--realisations 1", "--realisations 1");
   expect_bad_input(setup("diag-real-neg", series(0.0)), "--realisations -2", "--realisations -2");
+  expect_bad_input(setup("diag-replays", series(0.0)), "--member-replays 6", "--member-replays 6");
 }
 
 // A tiny drilling run (≈ 100 spheres, 0.02 s) diagnosed with a bed-realisation ensemble of two
@@ -120,6 +121,13 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   for (const char* f : {"tiny.trace", "tiny.trace.realisation-1", "tiny.trace.realisation-2"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   EXPECT_GT(first["bed_realisations"]["spread_sd_c"]["bit"].get<double>(), 0.0);
+  // Every fitted candidate was refitted with its own move to the beds' mean (default 2).
+  EXPECT_EQ(first["engine"]["member_replays"].get<int>(), 2);
+  for (const auto& c : first["candidates"]) {
+    if (c["supported"].get<bool>()) {
+      EXPECT_EQ(c["member_replays"].get<int>(), 2) << c["name"];
+    }
+  }
   // Stored runs reused; the traces made on two workers equal those made on one.
   const auto again = diagnose("two", 1);
   EXPECT_EQ(again["engine"]["realisations_reused"].get<int>(), 2);

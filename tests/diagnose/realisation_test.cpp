@@ -185,5 +185,67 @@ TEST(BedRealisation, ALateBedIsNoFalseAlarm) {
   EXPECT_NEAR(with.baseline.timing_shift_s, 1.5, 0.3);
 }
 
+// Member replays (docs/diagnose.md, "Member replays"): a soil conductivity hidden on a bed that
+// conducts like the members' mean, while the primary bed conducts more than all of them. The
+// beds scale the candidate's effect (conductance s·K_p), so the baseline's move to the
+// ensemble mean is not the candidate's; fitted with its own move, replayed on every member,
+// the estimate is the truth's.
+TEST(BedRealisation, MemberReplaysMeasureTheEffectOnTheBedsMean) {
+  const double kp_true = 20.0;
+  SimSettings hidden;
+  hidden.values["materials.soil.thermal_conductivity"] = kp_true;
+  const Recording rec = recording_on_bed(0.86, hidden, 36);
+  LumpedSimulator sim;
+  std::vector<LumpedSimulator> beds;
+  for (double s : {0.84, 0.8, 0.9, 0.76}) beds.emplace_back(bed(s));
+  std::vector<Simulator*> members;
+  for (auto& b : beds) members.push_back(&b);
+  const std::vector<Candidate> lib =
+      select_candidates(default_candidate_library(), "soil_conductivity");
+  auto estimate = [&](const Attribution& a) {
+    EXPECT_EQ(a.ranked.size(), 1u);
+    EXPECT_EQ(a.ranked.front().estimates.size(), 1u);
+    return a.ranked.front().estimates.front();
+  };
+  AttributionOptions additive;
+  additive.member_replays = 0;
+  const ParameterEstimate moved = estimate(attribute(rec, sim, lib, additive, members));
+  const Attribution a = attribute(rec, sim, lib, {}, members);
+  const ParameterEstimate own = estimate(a);
+  EXPECT_EQ(a.ranked.front().member_replays, 2);
+  EXPECT_FALSE(a.ranked.front().ensemble_shift.empty());
+  // The beds' mean scale is 0.86 (primary 1.0): with the baseline's move the primary bed's
+  // larger conductance stands in for part of the hidden change.
+  EXPECT_GT(std::abs(moved.value - kp_true), 0.1 * kp_true) << moved.value;
+  EXPECT_LT(std::abs(own.value - kp_true), 0.5 * std::abs(moved.value - kp_true)) << own.value;
+  EXPECT_LE(own.lower95, kp_true) << own.value;
+  EXPECT_GE(own.upper95, kp_true) << own.value;
+}
+
+TEST(BedRealisation, MemberReplaysOnIdenticalMembersChangeNothing) {
+  // Members equal to the primary: every candidate's own move is zero, as the baseline's is.
+  const Recording rec =
+      recording_on_bed(1.0, with_term("convection", "heat.convection.coefficient", 10.0), 37);
+  LumpedSimulator sim, copy1, copy2;
+  const std::vector<Simulator*> members = {&copy1, &copy2};
+  const std::vector<Candidate> lib =
+      select_candidates(default_candidate_library(), "convection,sensor_lag");
+  AttributionOptions additive;
+  additive.member_replays = 0;
+  const Attribution before = attribute(rec, sim, lib, additive, members);
+  const Attribution after = attribute(rec, sim, lib, {}, members);
+  ASSERT_EQ(before.ranked.size(), after.ranked.size());
+  for (std::size_t i = 0; i < before.ranked.size(); ++i) {
+    EXPECT_EQ(before.ranked[i].name, after.ranked[i].name);
+    EXPECT_EQ(before.ranked[i].member_replays, 0);
+    EXPECT_EQ(after.ranked[i].member_replays, 2);
+    ASSERT_EQ(before.ranked[i].estimates.size(), after.ranked[i].estimates.size());
+    for (std::size_t k = 0; k < before.ranked[i].estimates.size(); ++k)
+      EXPECT_NEAR(before.ranked[i].estimates[k].value, after.ranked[i].estimates[k].value,
+                  1e-9 * std::abs(before.ranked[i].estimates[k].value));
+  }
+  EXPECT_EQ(before.verdict, after.verdict);
+}
+
 }  // namespace
 }  // namespace icedrill::diagnose

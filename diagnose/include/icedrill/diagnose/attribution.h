@@ -49,6 +49,11 @@ struct AttributionOptions {
   // (a time shift of the prediction, its sd estimated from the members; docs/diagnose.md,
   // "Bed realisation"). Off: the members' deviations alone, as before session 9.
   bool realisation_timing = true;
+  // With the members' simulators (the attribute() overload that takes them): how many times a
+  // candidate's fit is repeated with its own move from the primary bed to the ensemble mean,
+  // replayed on every member at the previous estimate (docs/diagnose.md, "Member replays"),
+  // instead of the baseline's move. 0: the baseline's move for every candidate.
+  int member_replays = 2;
   LocateOptions locate;
   NoiseOptions noise;
   void validate() const;
@@ -101,6 +106,10 @@ struct CandidateFit {
   double delta_bic = 0.0;            // BIC(baseline) − BIC(candidate)
   double signature_correlation = 0;  // of its fitted effect with the best candidate's
   std::map<std::string, std::vector<double>> fitted;  // on the recording's times (no offset)
+  // The candidate's own move from the primary bed to the ensemble mean at its estimate (from
+  // member replays); empty when the fit used the baseline's move.
+  std::map<std::string, std::vector<double>> ensemble_shift;
+  int member_replays = 0;  // fits repeated with the candidate's own move
   int evaluations = 0;
 };
 
@@ -152,5 +161,14 @@ Attribution attribute(const Recording& recording, Simulator& simulator,
                       const std::vector<Candidate>& candidates,
                       const AttributionOptions& options = {},
                       const std::vector<Series>& realisations = {});
+
+// The same with the bed-realisation members as simulators (the same scenario on other packing
+// seeds): their baselines make the ensemble as above, and each candidate's fit is repeated
+// options.member_replays times with the move to the ensemble mean replayed on every member at
+// its estimate, so that an effect which the beds scale differently is not measured through
+// the primary bed alone.
+Attribution attribute(const Recording& recording, Simulator& simulator,
+                      const std::vector<Candidate>& candidates, const AttributionOptions& options,
+                      const std::vector<Simulator*>& members);
 
 }  // namespace icedrill::diagnose
