@@ -157,12 +157,16 @@ struct Objective {
   // recording's times; W: each sensor's whitening filter with the offset projected out,
   // weighted by the fit's innovation variance (of the residual with the realisation term
   // removed). Zero without an ensemble.
+  // `deviations`: the members' timing-free scaled deviations to use (default: `shapes`, the
+  // baseline's; with member replays, the members' at the estimate).
   Eigen::MatrixXd bed_covariance(const std::vector<Prediction>& jac, const Prediction& fitted,
-                                 const FitStats& st) const {
+                                 const FitStats& st,
+                                 const std::vector<Prediction>* deviations = nullptr) const {
+    const std::vector<Prediction>& dev = deviations != nullptr ? *deviations : shapes;
     const long d = long(jac.size());
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
-    if (shapes.empty() || d == 0) return cov;
-    const long m = long(shapes.size());
+    if (shapes.empty() || dev.empty() || d == 0) return cov;
+    const long m = long(dev.size());
     Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d, d), r = Eigen::MatrixXd::Zero(d, m);
     for (const auto& sensor : rec->sensors) {
       double ld = 0.0;
@@ -183,7 +187,7 @@ struct Objective {
       const double s2 = std::max(zr.squaredNorm() / double(zr.size()), kVarianceFloor);
       Eigen::MatrixXd zj(zr.size(), d), zs(zr.size(), m);
       for (long j = 0; j < d; ++j) zj.col(j) = white(jac[std::size_t(j)].at(sensor.name));
-      for (long k = 0; k < m; ++k) zs.col(k) = white(shapes[std::size_t(k)].at(sensor.name));
+      for (long k = 0; k < m; ++k) zs.col(k) = white(dev[std::size_t(k)].at(sensor.name));
       g += zj.transpose() * zj / s2;
       r += zj.transpose() * zs / s2;
     }
@@ -649,6 +653,30 @@ Prediction member_shift(const Recording& rec, Simulator& sim,
   return shift;
 }
 
+std::map<std::string, double> set_realisations(Objective& obj, const Prediction& primary,
+                                               const std::vector<Prediction>& others,
+                                               const std::vector<double>& times, bool timing,
+                                               std::vector<double>& delays);
+
+// The members' deviations about their mean under `s` (timing taken out as for the baseline's,
+// scaled to a new bed): what the recording's bed can do to a prediction made with `s`, for
+// the bed's share of the intervals (docs/diagnose.md, "Member replays").
+std::vector<Prediction> member_deviations(const Recording& rec, Simulator& sim,
+                                          const std::vector<Simulator*>& members,
+                                          const SimSettings& s, const Objective& obj) {
+  const Prediction p = on_times(sim.run(s), rec, sim.describe());
+  std::vector<Prediction> others;
+  others.reserve(members.size());
+  for (Simulator* member : members)
+    others.push_back(on_times(member->run(s), rec, member->describe()));
+  Objective scratch;
+  scratch.rec = obj.rec;
+  scratch.rows = obj.rows;
+  std::vector<double> delays;
+  set_realisations(scratch, p, others, *obj.times, obj.timing_sd_s > 0.0, delays);
+  return scratch.shapes;
+}
+
 // `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
 CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate& cand,
                            const Objective& obj, const AttributionOptions& opt,
@@ -670,6 +698,7 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   auto fitter = std::make_unique<CandidateFitter>(rec, sim, cand, own, opt);
   std::vector<double> u = fitter->optimise();
   int evaluations = 0;
+  std::vector<Prediction> bed_deviations;  // the members' at the estimate (member replays)
   if (!members.empty() && !own.shapes.empty() && !u.empty()) {
     // Fixed-point iteration: the move at the previous estimate, then the fit again with it.
     for (int it = 0; it < opt.member_replays; ++it) {
@@ -679,7 +708,11 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
       u = fitter->optimise();
       out.member_replays = it + 1;
     }
-    if (out.member_replays > 0) out.ensemble_shift = own.shift;
+    if (out.member_replays > 0) {
+      out.ensemble_shift = own.shift;
+      bed_deviations = member_deviations(rec, sim, members, settings(cand, u), own);
+      evaluations += static_cast<int>(members.size()) + 1;
+    }
   }
   out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
   out.stats = own.evaluate(out.fitted);
@@ -711,7 +744,8 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
       jac.push_back(std::move(dj));
     }
     fitter->evaluations += int(sets.size());
-    bed = own.bed_covariance(jac, out.fitted, out.stats);
+    bed = own.bed_covariance(jac, out.fitted, out.stats,
+                             bed_deviations.empty() ? nullptr : &bed_deviations);
   }
   intervals(*fitter, cand, u, out.stats.dispersion, bed, out);
   out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));

@@ -247,5 +247,31 @@ TEST(BedRealisation, MemberReplaysOnIdenticalMembersChangeNothing) {
   EXPECT_EQ(before.verdict, after.verdict);
 }
 
+TEST(BedRealisation, MemberReplaysScaleTheBedsShareWithTheCandidate) {
+  // A lower drill heat capacity makes the bit follow the soil faster, and with it every bed's
+  // conductance difference: the members' deviations at the estimate are larger than the
+  // baseline's, and so is the bed's share of the interval (bed_se relative to the estimate).
+  SimSettings hidden;
+  hidden.values["materials.drill.specific_heat"] = 300.0;
+  const Recording rec = recording_on_bed(0.95, hidden, 38);
+  LumpedSimulator sim;
+  std::vector<LumpedSimulator> beds;
+  for (double s : {0.9, 1.08, 0.96, 1.06}) beds.emplace_back(bed(s));
+  std::vector<Simulator*> members;
+  for (auto& b : beds) members.push_back(&b);
+  const std::vector<Candidate> lib =
+      select_candidates(default_candidate_library(), "drill_specific_heat");
+  AttributionOptions additive;
+  additive.member_replays = 0;
+  const Attribution a0 = attribute(rec, sim, lib, additive, members);
+  const Attribution a2 = attribute(rec, sim, lib, {}, members);
+  ASSERT_EQ(a0.ranked.front().estimates.size(), 1u);
+  ASSERT_EQ(a2.ranked.front().estimates.size(), 1u);
+  const ParameterEstimate& e0 = a0.ranked.front().estimates.front();
+  const ParameterEstimate& e2 = a2.ranked.front().estimates.front();
+  // (measured: 7.05 with the baseline's deviations, 14.2 with the members' at the estimate)
+  EXPECT_GT(e2.bed_se / e2.value, 1.5 * e0.bed_se / e0.value);
+}
+
 }  // namespace
 }  // namespace icedrill::diagnose
