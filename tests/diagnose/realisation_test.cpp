@@ -7,6 +7,8 @@
 // such a gap is still named.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -185,6 +187,37 @@ TEST(BedRealisation, ALateBedIsNoFalseAlarm) {
   EXPECT_NEAR(with.baseline.timing_shift_s, 1.5, 0.3);
 }
 
+// Member simulators on beds of the given conductance scales, with the pointers attribute()
+// takes (not copyable: the pointers are into `beds`).
+struct MemberBeds {
+  explicit MemberBeds(std::initializer_list<double> scales) {
+    for (double s : scales) beds.emplace_back(bed(s));
+    for (auto& b : beds) members.push_back(&b);
+  }
+  MemberBeds(const MemberBeds&) = delete;
+  MemberBeds& operator=(const MemberBeds&) = delete;
+  std::vector<LumpedSimulator> beds;
+  std::vector<Simulator*> members;
+};
+
+// A recording on a bed of conductance scale `scale` with one parameter hidden.
+Recording hidden_on_bed(const std::string& path, double value, double scale, std::uint64_t seed) {
+  SimSettings hidden;
+  hidden.values[path] = value;
+  return recording_on_bed(scale, hidden, seed);
+}
+
+// The diagnosis of `rec` on the primary bed with `members`, with the baseline's move for every
+// candidate (member replays off) and with member replays (the default).
+std::pair<Attribution, Attribution> without_and_with_replays(
+    const Recording& rec, const std::string& candidates, const std::vector<Simulator*>& members) {
+  LumpedSimulator sim;
+  const std::vector<Candidate> lib = select_candidates(default_candidate_library(), candidates);
+  AttributionOptions additive;
+  additive.member_replays = 0;
+  return {attribute(rec, sim, lib, additive, members), attribute(rec, sim, lib, {}, members)};
+}
+
 // Member replays (docs/diagnose.md, "Member replays"): a soil conductivity hidden on a bed that
 // conducts like the members' mean, while the primary bed conducts more than all of them. The
 // beds scale the candidate's effect (conductance s·K_p), so the baseline's move to the
@@ -192,25 +225,15 @@ TEST(BedRealisation, ALateBedIsNoFalseAlarm) {
 // the estimate is the truth's.
 TEST(BedRealisation, MemberReplaysMeasureTheEffectOnTheBedsMean) {
   const double kp_true = 20.0;
-  SimSettings hidden;
-  hidden.values["materials.soil.thermal_conductivity"] = kp_true;
-  const Recording rec = recording_on_bed(0.86, hidden, 36);
-  LumpedSimulator sim;
-  std::vector<LumpedSimulator> beds;
-  for (double s : {0.84, 0.8, 0.9, 0.76}) beds.emplace_back(bed(s));
-  std::vector<Simulator*> members;
-  for (auto& b : beds) members.push_back(&b);
-  const std::vector<Candidate> lib =
-      select_candidates(default_candidate_library(), "soil_conductivity");
-  auto estimate = [&](const Attribution& a) {
-    EXPECT_EQ(a.ranked.size(), 1u);
-    EXPECT_EQ(a.ranked.front().estimates.size(), 1u);
-    return a.ranked.front().estimates.front();
+  const Recording rec = hidden_on_bed("materials.soil.thermal_conductivity", kp_true, 0.86, 36);
+  const MemberBeds beds{0.84, 0.8, 0.9, 0.76};
+  const auto [m, a] = without_and_with_replays(rec, "soil_conductivity", beds.members);
+  auto estimate = [&](const Attribution& x) {
+    EXPECT_EQ(x.ranked.size(), 1u);
+    EXPECT_EQ(x.ranked.front().estimates.size(), 1u);
+    return x.ranked.front().estimates.front();
   };
-  AttributionOptions additive;
-  additive.member_replays = 0;
-  const ParameterEstimate moved = estimate(attribute(rec, sim, lib, additive, members));
-  const Attribution a = attribute(rec, sim, lib, {}, members);
+  const ParameterEstimate moved = estimate(m);
   const ParameterEstimate own = estimate(a);
   EXPECT_EQ(a.ranked.front().member_replays, 2);
   EXPECT_FALSE(a.ranked.front().ensemble_shift.empty());
@@ -226,14 +249,9 @@ TEST(BedRealisation, MemberReplaysOnIdenticalMembersChangeNothing) {
   // Members equal to the primary: every candidate's own move is zero, as the baseline's is.
   const Recording rec =
       recording_on_bed(1.0, with_term("convection", "heat.convection.coefficient", 10.0), 37);
-  LumpedSimulator sim, copy1, copy2;
-  const std::vector<Simulator*> members = {&copy1, &copy2};
-  const std::vector<Candidate> lib =
-      select_candidates(default_candidate_library(), "convection,sensor_lag");
-  AttributionOptions additive;
-  additive.member_replays = 0;
-  const Attribution before = attribute(rec, sim, lib, additive, members);
-  const Attribution after = attribute(rec, sim, lib, {}, members);
+  LumpedSimulator copy1, copy2;
+  const auto [before, after] =
+      without_and_with_replays(rec, "convection,sensor_lag", {&copy1, &copy2});
   ASSERT_EQ(before.ranked.size(), after.ranked.size());
   for (std::size_t i = 0; i < before.ranked.size(); ++i) {
     EXPECT_EQ(before.ranked[i].name, after.ranked[i].name);
@@ -251,20 +269,9 @@ TEST(BedRealisation, MemberReplaysScaleTheBedsShareWithTheCandidate) {
   // A lower drill heat capacity makes the bit follow the soil faster, and with it every bed's
   // conductance difference: the members' deviations at the estimate are larger than the
   // baseline's, and so is the bed's share of the interval (bed_se relative to the estimate).
-  SimSettings hidden;
-  hidden.values["materials.drill.specific_heat"] = 300.0;
-  const Recording rec = recording_on_bed(0.95, hidden, 38);
-  LumpedSimulator sim;
-  std::vector<LumpedSimulator> beds;
-  for (double s : {0.9, 1.08, 0.96, 1.06}) beds.emplace_back(bed(s));
-  std::vector<Simulator*> members;
-  for (auto& b : beds) members.push_back(&b);
-  const std::vector<Candidate> lib =
-      select_candidates(default_candidate_library(), "drill_specific_heat");
-  AttributionOptions additive;
-  additive.member_replays = 0;
-  const Attribution a0 = attribute(rec, sim, lib, additive, members);
-  const Attribution a2 = attribute(rec, sim, lib, {}, members);
+  const Recording rec = hidden_on_bed("materials.drill.specific_heat", 300.0, 0.95, 38);
+  const MemberBeds beds{0.9, 1.08, 0.96, 1.06};
+  const auto [a0, a2] = without_and_with_replays(rec, "drill_specific_heat", beds.members);
   ASSERT_EQ(a0.ranked.front().estimates.size(), 1u);
   ASSERT_EQ(a2.ranked.front().estimates.size(), 1u);
   const ParameterEstimate& e0 = a0.ranked.front().estimates.front();
