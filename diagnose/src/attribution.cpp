@@ -632,49 +632,31 @@ double bic_of(const FitStats& st, int physics_params) {
   return st.minus2loglik + k * std::log(static_cast<double>(st.innovations));
 }
 
-// The move from the primary bed's prediction to the members' mean under `s`: every member
-// replayed with the same settings (docs/diagnose.md, "Member replays"). The members'
-// deviations (the random effects' shapes) and the timing sd stay the baseline's: they are the
-// prior of a bed's deviation, which a candidate must not be able to shrink.
-Prediction member_shift(const Recording& rec, Simulator& sim,
-                        const std::vector<Simulator*>& members, const SimSettings& s) {
-  const Prediction p = on_times(sim.run(s), rec, sim.describe());
-  const double m = static_cast<double>(members.size() + 1);
-  Prediction shift;
-  for (const auto& [name, v] : p) shift[name].assign(v.size(), 0.0);
-  for (Simulator* member : members) {
-    const Prediction q = on_times(member->run(s), rec, member->describe());
-    for (auto& [name, sh] : shift) {
-      const auto& qv = q.at(name);
-      const auto& pv = p.at(name);
-      for (std::size_t i = 0; i < sh.size(); ++i) sh[i] += (qv[i] - pv[i]) / m;
-    }
-  }
-  return shift;
-}
-
 std::map<std::string, double> set_realisations(Objective& obj, const Prediction& primary,
                                                const std::vector<Prediction>& others,
                                                const std::vector<double>& times, bool timing,
                                                std::vector<double>& delays);
 
-// The members' deviations about their mean under `s` (timing taken out as for the baseline's,
-// scaled to a new bed): what the recording's bed can do to a prediction made with `s`, for
-// the bed's share of the intervals (docs/diagnose.md, "Member replays").
-std::vector<Prediction> member_deviations(const Recording& rec, Simulator& sim,
-                                          const std::vector<Simulator*>& members,
-                                          const SimSettings& s, const Objective& obj) {
+// The ensemble terms under `s` (docs/diagnose.md, "Member replays"): the primary bed and every
+// member replayed with the same settings, made into a move to the members' mean and the
+// members' deviations (timing taken out as for the baseline's, scaled to a new bed) exactly
+// as set_realisations makes the baseline's. A fit takes only the move from it: the deviations
+// in its likelihood stay the baseline's (the prior of a bed's deviation, which a candidate
+// must not be able to shrink); the bed's share of its interval takes the deviations.
+Objective member_ensemble(const Recording& rec, Simulator& sim,
+                          const std::vector<Simulator*>& members, const SimSettings& s,
+                          const Objective& obj) {
   const Prediction p = on_times(sim.run(s), rec, sim.describe());
   std::vector<Prediction> others;
   others.reserve(members.size());
   for (Simulator* member : members)
     others.push_back(on_times(member->run(s), rec, member->describe()));
-  Objective scratch;
-  scratch.rec = obj.rec;
-  scratch.rows = obj.rows;
+  Objective ens;
+  ens.rec = obj.rec;
+  ens.rows = obj.rows;
   std::vector<double> delays;
-  set_realisations(scratch, p, others, *obj.times, obj.timing_sd_s > 0.0, delays);
-  return scratch.shapes;
+  set_realisations(ens, p, others, *obj.times, obj.timing_sd_s > 0.0, delays);
+  return ens;
 }
 
 // `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
@@ -702,7 +684,7 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   if (!members.empty() && !own.shapes.empty() && !u.empty()) {
     // Fixed-point iteration: the move at the previous estimate, then the fit again with it.
     for (int it = 0; it < opt.member_replays; ++it) {
-      own.shift = member_shift(rec, sim, members, settings(cand, u));
+      own.shift = member_ensemble(rec, sim, members, settings(cand, u), own).shift;
       evaluations += fitter->evaluations + static_cast<int>(members.size()) + 1;
       fitter = std::make_unique<CandidateFitter>(rec, sim, cand, own, opt);
       u = fitter->optimise();
@@ -710,7 +692,7 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
     }
     if (out.member_replays > 0) {
       out.ensemble_shift = own.shift;
-      bed_deviations = member_deviations(rec, sim, members, settings(cand, u), own);
+      bed_deviations = member_ensemble(rec, sim, members, settings(cand, u), own).shapes;
       evaluations += static_cast<int>(members.size()) + 1;
     }
   }
