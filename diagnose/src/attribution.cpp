@@ -80,6 +80,9 @@ struct Objective {
   // β_j ~ N(0, 1)). Full recording length, per sensor.
   Prediction shift;
   std::vector<Prediction> shapes;
+  // The same members' deviations with their delays left in (scaled alike): what a new bed
+  // does to an estimate, for the bed's share of the intervals.
+  std::vector<Prediction> full_deviations;
   // Contact timing (docs/diagnose.md, "Bed realisation"): one more random effect, a shift in
   // time of the whole prediction, δ ~ N(0, timing_sd_s²), to first order −δ dp/dt with p the
   // prediction moved to the ensemble mean; 0 without an ensemble. `times` are the recording's.
@@ -150,24 +153,30 @@ struct Objective {
   }
 
   // The bed's share of an estimate's uncertainty (docs/diagnose.md, "Intervals and the bed"):
-  // the recording's bed is one more draw, and its deviation from the ensemble moves the
-  // generalised-least-squares estimate of the fit's search coordinates u by
-  // δu = (JᵀWJ)⁻¹ JᵀW s for a deviation s. Over the member shapes (timing taken out, scaled to
-  // a new bed) this returns Σ_k δu_k δu_kᵀ. jac[j]: ∂prediction/∂u_j per sensor on the
-  // recording's times; W: each sensor's whitening filter with the offset projected out,
-  // weighted by the fit's innovation variance (of the residual with the realisation term
-  // removed). Zero without an ensemble.
-  // `deviations`: the members' timing-free scaled deviations to use (default: `shapes`, the
-  // baseline's; with member replays, the members' at the estimate).
+  // the recording's bed is one more draw, and its deviation s from the ensemble mean moves the
+  // estimate of the fit's search coordinates u. The fit takes up part of s in its random
+  // effects, so δu is the u-part of the penalised least-squares solution of the joint model
+  // [J B] (J = ∂prediction/∂u, B the realisation term's columns: member shapes and the timing
+  // shape, each with a N(0, 1) prior). Each member in turn plays the new bed: its whole
+  // deviation (delay left in, scaled to a new bed) is s_k and its own shape is left out of B
+  // (leave one out: in-sample, a member's own column would take up all of it). Returns
+  // Σ_k δu_k δu_kᵀ. jac[j]: ∂prediction/∂u_j per sensor on the recording's times; whitening
+  // per sensor with the offset projected out, weighted by the fit's innovation variance (of the
+  // residual with the realisation term removed). Zero without an ensemble.
+  // `deviations`: the members' scaled deviations (default: `full_deviations`, the baseline's;
+  // with member replays, the members' at the estimate), in the order of `shapes`.
   Eigen::MatrixXd bed_covariance(const std::vector<Prediction>& jac, const Prediction& fitted,
                                  const FitStats& st,
                                  const std::vector<Prediction>* deviations = nullptr) const {
-    const std::vector<Prediction>& dev = deviations != nullptr ? *deviations : shapes;
+    const std::vector<Prediction>& dev = deviations != nullptr ? *deviations : full_deviations;
     const long d = long(jac.size());
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
     if (shapes.empty() || dev.empty() || d == 0) return cov;
     const long m = long(dev.size());
-    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d, d), r = Eigen::MatrixXd::Zero(d, m);
+    const long nb = long(shapes.size()) + (timing_sd_s > 0.0 ? 1 : 0);
+    // Normal equations of the joint model, summed over sensors: columns [J | B], right-hand
+    // sides the deviations.
+    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(d + nb, d + nb), rhs = Eigen::MatrixXd::Zero(d + nb, m);
     for (const auto& sensor : rec->sensors) {
       double ld = 0.0;
       const std::vector<double> z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
@@ -185,13 +194,31 @@ struct Objective {
       }
       const Eigen::VectorXd zr = white(res);
       const double s2 = std::max(zr.squaredNorm() / double(zr.size()), kVarianceFloor);
-      Eigen::MatrixXd zj(zr.size(), d), zs(zr.size(), m);
-      for (long j = 0; j < d; ++j) zj.col(j) = white(jac[std::size_t(j)].at(sensor.name));
+      Eigen::MatrixXd x(zr.size(), d + nb), zs(zr.size(), m);
+      for (long j = 0; j < d; ++j) x.col(j) = white(jac[std::size_t(j)].at(sensor.name));
+      for (long j = 0; j < long(shapes.size()); ++j)
+        x.col(d + j) = white(shapes[std::size_t(j)].at(sensor.name));
+      if (nb > long(shapes.size()))
+        x.col(d + nb - 1) = white(timing_shape(p, shift.at(sensor.name), rows));
       for (long k = 0; k < m; ++k) zs.col(k) = white(dev[std::size_t(k)].at(sensor.name));
-      g += zj.transpose() * zj / s2;
-      r += zj.transpose() * zs / s2;
+      normal += x.transpose() * x / s2;
+      rhs += x.transpose() * zs / s2;
     }
-    const Eigen::MatrixXd du = g.ldlt().solve(r);
+    normal.bottomRightCorner(nb, nb) += Eigen::MatrixXd::Identity(nb, nb);
+    Eigen::MatrixXd du(d, m);
+    for (long k = 0; k < m; ++k) {
+      // Member k's own shape column out: its row and column of the system become the identity
+      // (and its right-hand side zero), which keeps that coefficient at 0.
+      Eigen::MatrixXd a = normal;
+      Eigen::VectorXd b = rhs.col(k);
+      if (k < long(shapes.size())) {
+        a.row(d + k).setZero();
+        a.col(d + k).setZero();
+        a(d + k, d + k) = 1.0;
+        b[d + k] = 0.0;
+      }
+      du.col(k) = a.ldlt().solve(b).head(d);
+    }
     cov = du * du.transpose();
     return cov;
   }
@@ -642,7 +669,7 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
 // members' deviations (timing taken out as for the baseline's, scaled to a new bed) exactly
 // as set_realisations makes the baseline's. A fit takes only the move from it: the deviations
 // in its likelihood stay the baseline's (the prior of a bed's deviation, which a candidate
-// must not be able to shrink); the bed's share of its interval takes the deviations.
+// must not be able to shrink); the bed's share of its interval takes the whole deviations.
 Objective member_ensemble(const Recording& rec, Simulator& sim,
                           const std::vector<Simulator*>& members, const SimSettings& s,
                           const Objective& obj) {
@@ -692,7 +719,8 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
     }
     if (out.member_replays > 0) {
       out.ensemble_shift = own.shift;
-      bed_deviations = member_ensemble(rec, sim, members, settings(cand, u), own).shapes;
+      bed_deviations =
+          member_ensemble(rec, sim, members, settings(cand, u), own).full_deviations;
       evaluations += static_cast<int>(members.size()) + 1;
     }
   }
@@ -827,6 +855,7 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
   std::map<std::string, double> spread;
   obj.shift.clear();
   obj.shapes.clear();
+  obj.full_deviations.clear();
   obj.timing_sd_s = 0.0;
   obj.times = &times;
   delays.clear();
@@ -858,6 +887,12 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
     }
     spread[name] = std::sqrt(var);
     mean_of[name] = std::move(mean);
+  }
+  obj.full_deviations = obj.shapes;
+  for (auto& dev : obj.full_deviations) {
+    for (auto& [name, d] : dev) {
+      for (double& v : d) v *= scale;
+    }
   }
   if (timing) {
     delays = split_delays(obj.shapes, mean_of, times);

@@ -280,5 +280,35 @@ TEST(BedRealisation, MemberReplaysScaleTheBedsShareWithTheCandidate) {
   EXPECT_GT(e2.bed_se / e2.value, 1.5 * e0.bed_se / e0.value);
 }
 
+TEST(BedRealisation, TheBedsShareOfAnEstimateTheBedsCanMimicIsTheirSpread) {
+  // In the lumped model a bed's scale s multiplies the bit's conductance exactly as the soil
+  // conductivity does (G = 4e-3 s K_p): member k, replayed at the estimate K̂, predicts what
+  // the primary bed predicts at K̂ s_k. A new bed moves ln K̂ by its ln s, which no other
+  // member's shape can take up (the parameter has no prior, the random effects have), so the
+  // bed's share is the members' spread of ln s, scaled to a new bed: to first order
+  // bed_se / K̂ = √((1 + 1/M) Σ_k (ln s_k − mean)² / (M − 1)), M = 5 with the primary (s = 1).
+  const std::vector<double> scales = {1.0, 0.9, 1.08, 0.96, 1.06};
+  const Recording rec = hidden_on_bed("materials.soil.thermal_conductivity", 25.0, 1.0, 39);
+  const MemberBeds beds{0.9, 1.08, 0.96, 1.06};
+  LumpedSimulator sim;
+  const Attribution a = attribute(
+      rec, sim, select_candidates(default_candidate_library(), "soil_conductivity"), {},
+      beds.members);
+  ASSERT_EQ(a.ranked.size(), 1u);
+  ASSERT_EQ(a.ranked.front().estimates.size(), 1u);
+  const ParameterEstimate& e = a.ranked.front().estimates.front();
+  double mean = 0.0;
+  for (double s : scales) mean += std::log(s) / double(scales.size());
+  double sq = 0.0;
+  for (double s : scales) sq += (std::log(s) - mean) * (std::log(s) - mean);
+  const double expected = std::sqrt((1.0 + 1.0 / 5.0) * sq / 4.0);  // 0.080
+  // Tolerance: first order in the beds' 7 % spread, and the timing column of the random
+  // effects takes up the small part of a scale change that looks like a delay.
+  EXPECT_NEAR(e.bed_se / e.value, expected, 0.1 * expected) << e.value;
+  // The interval holds the bed's share: at least ±1.96 bed_se in ln K (the profile's
+  // half-widths are combined with it in quadrature).
+  EXPECT_GE(std::log(e.upper95 / e.lower95), (1.0 - 1e-9) * 2.0 * 1.96 * e.bed_se / e.value);
+}
+
 }  // namespace
 }  // namespace icedrill::diagnose
