@@ -708,6 +708,7 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   std::vector<double> u = fitter->optimise();
   int evaluations = 0;
   std::vector<Prediction> bed_deviations;  // the members' at the estimate (member replays)
+  Objective own_beds;                      // the ensemble terms at the estimate (member replays)
   if (!members.empty() && !own.shapes.empty() && !u.empty()) {
     // Fixed-point iteration: the move at the previous estimate, then the fit again with it.
     for (int it = 0; it < opt.member_replays; ++it) {
@@ -719,13 +720,20 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
     }
     if (out.member_replays > 0) {
       out.ensemble_shift = own.shift;
-      bed_deviations =
-          member_ensemble(rec, sim, members, settings(cand, u), own).full_deviations;
+      own_beds = member_ensemble(rec, sim, members, settings(cand, u), own);
+      bed_deviations = own_beds.full_deviations;
       evaluations += static_cast<int>(members.size()) + 1;
     }
   }
   out.fitted = on_times(sim.run(settings(cand, u)), rec, sim.describe());
   out.stats = own.evaluate(out.fitted);
+  if (!own_beds.shapes.empty()) {
+    Objective check = own;
+    check.shift = own_beds.shift;
+    check.shapes = own_beds.shapes;
+    check.timing_sd_s = own_beds.timing_sd_s;
+    out.rmse_own_beds_c = check.evaluate(out.fitted).rmse_adjusted_c;
+  }
   Eigen::MatrixXd bed;
   if (!own.shapes.empty() && !u.empty()) {
     // ∂prediction/∂u by central differences (one-sided at a bound of the search box).
@@ -1151,7 +1159,9 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
   }
   for (const auto& sl : out.after.sensors) {
     const double sd = std::sqrt(sl.noise.variance);
-    const double rmse = model_rmse(best->stats, sl.sensor);
+    const auto own_it = best->rmse_own_beds_c.find(sl.sensor);
+    const double rmse = own_it != best->rmse_own_beds_c.end() ? own_it->second
+                                                               : model_rmse(best->stats, sl.sensor);
     if (rmse > options.rmse_noise_ratio_max * sd) {
       problems.push_back("refit RMSE " + std::to_string(rmse) + " K on " + sl.sensor +
                          " is more than " + std::to_string(options.rmse_noise_ratio_max) +
@@ -1275,6 +1285,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
       c["parameter_correlation"] = f.correlation;
       c["simulations"] = f.evaluations;
       c["member_replays"] = f.member_replays;
+      if (!f.rmse_own_beds_c.empty()) c["rmse_own_beds_c"] = f.rmse_own_beds_c;
       c["estimates"] = core::Json::array();
       for (const auto& e : f.estimates) {
         c["estimates"].push_back({{"path", e.path},

@@ -280,6 +280,37 @@ TEST(BedRealisation, MemberReplaysScaleTheBedsShareWithTheCandidate) {
   EXPECT_GT(e2.bed_se / e2.value, 1.5 * e0.bed_se / e0.value);
 }
 
+TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedsUnderItsOwnPhysics) {
+  // A drill heat capacity of 300 (half the baseline's) doubles the bit's change and with it
+  // every bed's deviation; the recording's bed conducts 8 % less than the primary. The
+  // baseline's member shapes are half the size the beds have under the candidate, so with
+  // their N(0, 1) prior they take up less of the recording's bed deviation than the members
+  // replayed at the estimate do: the RMSE the verdict checks (rmse_own_beds_c) is below the
+  // likelihood's realisation-adjusted RMSE, and both are reported.
+  const Recording rec = hidden_on_bed("materials.drill.specific_heat", 300.0, 0.92, 40);
+  const MemberBeds beds{0.9, 1.08, 0.96, 1.06};
+  LumpedSimulator sim;
+  const Attribution a = attribute(
+      rec, sim, select_candidates(default_candidate_library(), "drill_specific_heat"), {},
+      beds.members);
+  ASSERT_EQ(a.ranked.size(), 1u);
+  const CandidateFit& f = a.ranked.front();
+  ASSERT_EQ(f.member_replays, 2);
+  ASSERT_EQ(f.rmse_own_beds_c.count("bit"), 1u);
+  ASSERT_EQ(f.stats.rmse_adjusted_c.count("bit"), 1u);
+  EXPECT_GT(f.rmse_own_beds_c.at("bit"), 0.0);
+  EXPECT_LT(f.rmse_own_beds_c.at("bit"), f.stats.rmse_adjusted_c.at("bit"));
+  const core::Json j = a.to_json(rec);
+  EXPECT_TRUE(j["candidates"][0].contains("rmse_own_beds_c"));
+  // Without member replays there are no own beds, and the check reads the likelihood's RMSE.
+  AttributionOptions additive;
+  additive.member_replays = 0;
+  const Attribution b = attribute(
+      rec, sim, select_candidates(default_candidate_library(), "drill_specific_heat"), additive,
+      beds.members);
+  EXPECT_TRUE(b.ranked.front().rmse_own_beds_c.empty());
+}
+
 TEST(BedRealisation, TheBedsShareOfAnEstimateTheBedsCanMimicIsTheirSpread) {
   // In the lumped model a bed's scale s multiplies the bit's conductance exactly as the soil
   // conductivity does (G = 4e-3 s K_p): member k, replayed at the estimate K̂, predicts what

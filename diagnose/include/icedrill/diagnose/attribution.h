@@ -110,6 +110,13 @@ struct CandidateFit {
   // member replays); empty when the fit used the baseline's move.
   std::map<std::string, std::vector<double>> ensemble_shift;
   int member_replays = 0;  // fits repeated with the candidate's own move
+  // With member replays: the RMSE left per sensor once the realisation term is built from the
+  // members replayed at the estimate (their move, shapes and delays under the candidate's
+  // physics) instead of the baseline's. The verdict's RMSE check reads it: what the beds can
+  // do to the bit depends on the physics (a convective loss does not shift with the contact
+  // timing; a lower heat capacity scales every bed's deviation). The likelihood keeps the
+  // baseline's shapes. Empty without member replays.
+  std::map<std::string, double> rmse_own_beds_c;
   int evaluations = 0;
 };
 
