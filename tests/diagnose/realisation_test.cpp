@@ -280,6 +280,16 @@ TEST(BedRealisation, MemberReplaysScaleTheBedsShareWithTheCandidate) {
   EXPECT_GT(e2.bed_se / e2.value, 1.5 * e0.bed_se / e0.value);
 }
 
+// The diagnosis of `rec` with one candidate on the primary bed and members of conductance
+// scales 0.9, 1.08, 0.96 and 1.06.
+Attribution one_candidate_on_four_beds(const Recording& rec, const std::string& candidate,
+                                       const AttributionOptions& opt = {}) {
+  const MemberBeds beds{0.9, 1.08, 0.96, 1.06};
+  LumpedSimulator sim;
+  return attribute(rec, sim, select_candidates(default_candidate_library(), candidate), opt,
+                   beds.members);
+}
+
 TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedsUnderItsOwnPhysics) {
   // A drill heat capacity of 300 (half the baseline's) doubles the bit's change and with it
   // every bed's deviation; the recording's bed conducts 8 % less than the primary. The
@@ -288,11 +298,7 @@ TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedsUnderItsOwnPhysics) {
   // replayed at the estimate do: the RMSE the verdict checks (rmse_own_beds_c) is below the
   // likelihood's realisation-adjusted RMSE, and both are reported.
   const Recording rec = hidden_on_bed("materials.drill.specific_heat", 300.0, 0.92, 40);
-  const MemberBeds beds{0.9, 1.08, 0.96, 1.06};
-  LumpedSimulator sim;
-  const Attribution a = attribute(
-      rec, sim, select_candidates(default_candidate_library(), "drill_specific_heat"), {},
-      beds.members);
+  const Attribution a = one_candidate_on_four_beds(rec, "drill_specific_heat");
   ASSERT_EQ(a.ranked.size(), 1u);
   const CandidateFit& f = a.ranked.front();
   ASSERT_EQ(f.member_replays, 2);
@@ -305,9 +311,7 @@ TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedsUnderItsOwnPhysics) {
   // Without member replays there are no own beds, and the check reads the likelihood's RMSE.
   AttributionOptions additive;
   additive.member_replays = 0;
-  const Attribution b = attribute(
-      rec, sim, select_candidates(default_candidate_library(), "drill_specific_heat"), additive,
-      beds.members);
+  const Attribution b = one_candidate_on_four_beds(rec, "drill_specific_heat", additive);
   EXPECT_TRUE(b.ranked.front().rmse_own_beds_c.empty());
 }
 
@@ -320,11 +324,7 @@ TEST(BedRealisation, TheBedsShareOfAnEstimateTheBedsCanMimicIsTheirSpread) {
   // bed_se / K̂ = √((1 + 1/M) Σ_k (ln s_k − mean)² / (M − 1)), M = 5 with the primary (s = 1).
   const std::vector<double> scales = {1.0, 0.9, 1.08, 0.96, 1.06};
   const Recording rec = hidden_on_bed("materials.soil.thermal_conductivity", 25.0, 1.0, 39);
-  const MemberBeds beds{0.9, 1.08, 0.96, 1.06};
-  LumpedSimulator sim;
-  const Attribution a = attribute(
-      rec, sim, select_candidates(default_candidate_library(), "soil_conductivity"), {},
-      beds.members);
+  const Attribution a = one_candidate_on_four_beds(rec, "soil_conductivity");
   ASSERT_EQ(a.ranked.size(), 1u);
   ASSERT_EQ(a.ranked.front().estimates.size(), 1u);
   const ParameterEstimate& e = a.ranked.front().estimates.front();
