@@ -176,7 +176,8 @@ struct Objective {
     const long nb = long(shapes.size()) + (timing_sd_s > 0.0 ? 1 : 0);
     // Normal equations of the joint model, summed over sensors: columns [J | B], right-hand
     // sides the deviations.
-    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(d + nb, d + nb), rhs = Eigen::MatrixXd::Zero(d + nb, m);
+    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(d + nb, d + nb),
+                    rhs = Eigen::MatrixXd::Zero(d + nb, m);
     for (const auto& sensor : rec->sensors) {
       double ld = 0.0;
       const std::vector<double> z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
@@ -707,8 +708,7 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
   auto fitter = std::make_unique<CandidateFitter>(rec, sim, cand, own, opt);
   std::vector<double> u = fitter->optimise();
   int evaluations = 0;
-  std::vector<Prediction> bed_deviations;  // the members' at the estimate (member replays)
-  Objective own_beds;                      // the ensemble terms at the estimate (member replays)
+  Objective own_beds;  // the ensemble terms at the estimate (member replays)
   if (!members.empty() && !own.shapes.empty() && !u.empty()) {
     // Fixed-point iteration: the move at the previous estimate, then the fit again with it.
     for (int it = 0; it < opt.member_replays; ++it) {
@@ -721,7 +721,6 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
     if (out.member_replays > 0) {
       out.ensemble_shift = own.shift;
       own_beds = member_ensemble(rec, sim, members, settings(cand, u), own);
-      bed_deviations = own_beds.full_deviations;
       evaluations += static_cast<int>(members.size()) + 1;
     }
   }
@@ -762,8 +761,9 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
       jac.push_back(std::move(dj));
     }
     fitter->evaluations += int(sets.size());
-    bed = own.bed_covariance(jac, out.fitted, out.stats,
-                             bed_deviations.empty() ? nullptr : &bed_deviations);
+    bed =
+        own.bed_covariance(jac, out.fitted, out.stats,
+                           own_beds.full_deviations.empty() ? nullptr : &own_beds.full_deviations);
   }
   intervals(*fitter, cand, u, out.stats.dispersion, bed, out);
   out.stats.bic = bic_of(out.stats, static_cast<int>(cand.parameters.size()));
@@ -813,10 +813,12 @@ Prediction with_offsets(const Prediction& p, const FitStats& st) {
 }
 
 // The RMSE that the verdict's checks read: what the statistical model (with the realisation
-// term when there is one) leaves unexplained.
-double model_rmse(const FitStats& st, const std::string& sensor) {
-  auto it = st.rmse_adjusted_c.find(sensor);
-  return it != st.rmse_adjusted_c.end() ? it->second : st.rmse_c.at(sensor);
+// term when there is one, built from the members replayed at the estimate when there are
+// member replays) leaves unexplained.
+double model_rmse(const CandidateFit& f, const std::string& sensor) {
+  if (auto it = f.rmse_own_beds_c.find(sensor); it != f.rmse_own_beds_c.end()) return it->second;
+  auto it = f.stats.rmse_adjusted_c.find(sensor);
+  return it != f.stats.rmse_adjusted_c.end() ? it->second : f.stats.rmse_c.at(sensor);
 }
 
 // Each member's delay δ_k against the ensemble mean r̄: the least-squares fit of its deviation
@@ -896,21 +898,18 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
     spread[name] = std::sqrt(var);
     mean_of[name] = std::move(mean);
   }
-  obj.full_deviations = obj.shapes;
-  for (auto& dev : obj.full_deviations) {
-    for (auto& [name, d] : dev) {
-      for (double& v : d) v *= scale;
-    }
-  }
+  obj.full_deviations = obj.shapes;  // before the delays are split off
   if (timing) {
     delays = split_delays(obj.shapes, mean_of, times);
     double sq = 0.0;
     for (double d : delays) sq += d * d;
     obj.timing_sd_s = scale * std::sqrt(sq);
   }
-  for (auto& shape : obj.shapes) {
-    for (auto& [name, d] : shape) {
-      for (double& v : d) v *= scale;
+  for (auto* devs : {&obj.shapes, &obj.full_deviations}) {
+    for (auto& dev : *devs) {
+      for (auto& [name, d] : dev) {
+        for (double& v : d) v *= scale;
+      }
     }
   }
   return spread;
@@ -1159,9 +1158,7 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
   }
   for (const auto& sl : out.after.sensors) {
     const double sd = std::sqrt(sl.noise.variance);
-    const auto own_it = best->rmse_own_beds_c.find(sl.sensor);
-    const double rmse = own_it != best->rmse_own_beds_c.end() ? own_it->second
-                                                               : model_rmse(best->stats, sl.sensor);
+    const double rmse = model_rmse(*best, sl.sensor);
     if (rmse > options.rmse_noise_ratio_max * sd) {
       problems.push_back("refit RMSE " + std::to_string(rmse) + " K on " + sl.sensor +
                          " is more than " + std::to_string(options.rmse_noise_ratio_max) +
