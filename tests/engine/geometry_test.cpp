@@ -8,6 +8,7 @@
 
 #include "icedrill/core/error.h"
 #include "icedrill/engine/auger.h"
+#include "icedrill/engine/bed.h"
 #include "icedrill/engine/dem.h"
 #include "icedrill/engine/drill_motion.h"
 #include "icedrill/engine/triangle_mesh.h"
@@ -249,6 +250,41 @@ TEST(DrillMotion, TurningAugerDrivesParticleTangentially) {
   EXPECT_LT(dem.particles().fy[0], 0.0);      // dragged along −y
   EXPECT_GT(dem.totals().drill_torque, 0.0);  // the drill works against the particle
   EXPECT_GT(dem.totals().drill_power, 0.0);
+}
+
+// Drill contacts of an auger whose tip starts at `tip` above the particles `p` (at rest).
+std::int64_t start_contacts(const Particles& p, const AugerGeometry& g, double tip) {
+  DrillSettings d;
+  d.enabled = true;
+  d.mesh = make_auger(g);
+  d.outer_radius = g.outer_radius;
+  d.length = g.length;
+  d.motion = DrillMotion(tip, {{MotionPhase::Kind::kDrill, 1.0, 20.0, 1e-3}});
+  ContainerSettings c;
+  c.cylinder = c.floor = false;
+  DemSettings s;
+  s.dt = 1e-7;
+  s.gravity = 0;
+  Dem dem(p, soil(), soil(), DampingModel::kCalibrated, s, c, d);
+  return dem.totals().drill_contacts;
+}
+
+TEST(DrillStart, TheDrillStartsClearOfEverySphere) {
+  // A sphere under the bit, and a taller one whose centre lies just outside the footprint
+  // (0.2 mm beyond the bit's radius) while its body reaches 0.8 mm into it: the bit's side
+  // would start inside it if the start height counted centres only. A third, taller still
+  // but wholly outside the footprint, does not count.
+  AugerGeometry g;
+  g.length = 0.03;
+  Particles p;
+  p.add(0.0, 0.0, 0.010, kR, 3000.0);
+  p.add(g.outer_radius + 0.2e-3, 0.0, 0.0105, kR, 3000.0);
+  p.add(g.outer_radius + 1.5e-3, 0.0, 0.013, kR, 3000.0);
+  const double top = drill_start_top(p, g.outer_radius);
+  EXPECT_DOUBLE_EQ(top, 0.0105 + kR);
+  EXPECT_EQ(start_contacts(p, g, top), 0);
+  // The centres-only height (the first sphere's top) starts the bit inside the second one.
+  EXPECT_GT(start_contacts(p, g, 0.010 + kR), 0);
 }
 
 }  // namespace

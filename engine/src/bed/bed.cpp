@@ -201,15 +201,19 @@ Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSet
   return dem;
 }
 
+double drill_start_top(const Particles& p, double footprint) {
+  double top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (std::hypot(p.x[i], p.y[i]) < footprint + p.radius[i])
+      top = std::max(top, p.z[i] + p.radius[i]);
+  return top;
+}
+
 namespace {
 void measure_top(const Particles& p, double footprint, PreparedBed& out) {
   std::vector<double> tops;
-  out.top_z = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double t = p.z[i] + p.radius[i];
-    tops.push_back(t);
-    if (std::hypot(p.x[i], p.y[i]) < footprint) out.top_z = std::max(out.top_z, t);
-  }
+  out.top_z = drill_start_top(p, footprint);
+  for (std::size_t i = 0; i < p.size(); ++i) tops.push_back(p.z[i] + p.radius[i]);
   std::sort(tops.begin(), tops.end());
   const std::size_t k0 = tops.size() - std::max<std::size_t>(1, tops.size() / 50);
   double s = 0.0;
@@ -232,12 +236,13 @@ PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress) {
       std::memcpy(&klen, blob.data() + magic.size(), 8);
       const std::size_t off = magic.size() + 8;
       if (blob.size() >= off + klen + 16 && blob.compare(off, klen, key) == 0) {
-        std::memcpy(&out.top_z, blob.data() + off + klen, 8);
-        std::memcpy(&out.surface_z, blob.data() + off + klen + 8, 8);
         out.state = blob.substr(off + klen + 16);
         out.from_cache = true;
         out.cache_file = file.string();
         Dem dem = make_dem(sc, out.state, 1, DrillSettings{}, false);
+        // The heights stored beside the state are not read back: measured again, so that a
+        // bed cached before a change of the rule starts the drill where the rule says.
+        measure_top(dem.particles(), sc.drill.auger.outer_radius, out);
         out.particles = dem.particles().size();
         out.kinetic_energy = dem.particles().kinetic_energy();
         return out;

@@ -15,7 +15,7 @@ namespace icedrill::engine {
 struct PreparedBed {
   std::string state;  // Dem::save() of the settled bed (clock at 0)
   std::size_t particles = 0;
-  double top_z = 0.0;           // highest particle top within the drill's footprint [m]
+  double top_z = 0.0;           // drill_start_top(): where the drill's tip starts [m]
   double surface_z = 0.0;       // mean height of the bed surface (top 2 % of particle tops) [m]
   double kinetic_energy = 0.0;  // at the end of settling [J]
   bool from_cache = false;
@@ -28,6 +28,12 @@ struct PreparedBed {
 std::vector<long long> zone_counts(const Scenario& sc);
 // Loose, non-overlapping insertion on per-zone lattices (seeded, reproducible).
 Particles insert_bed(const Scenario& sc);
+// The highest particle top among the spheres that reach into the drill's footprint, the
+// cylinder of radius `footprint` about the z axis: the drill, all of it inside that cylinder
+// and above its tip, starts with its tip here and touches no particle. (Spheres whose centre
+// lies just outside the cylinder count: measured by the centres alone, the bit's side would
+// start inside such a sphere, whose overlap then releases its elastic energy at once.)
+double drill_start_top(const Particles& p, double footprint);
 // Everything that shapes the settled bed, as canonical JSON text (hashed for the file name).
 std::string bed_cache_key(const Scenario& sc);
 // Loads the bed from the cache or inserts and settles it (and stores it when caching is on).
