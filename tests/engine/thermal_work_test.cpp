@@ -158,5 +158,65 @@ TEST(ThermalWork, FrictionalHeatEqualsWorkMinusKineticEnergy) {
   EXPECT_LT(miss(coarse), 0.012);
 }
 
+// A sphere held between the floor and a turning flat plate (the drill) rolls and slides
+// under both; in zero gravity, once its motion is steady, every joule the drive puts in is
+// dissipated at the two contacts. Booked at the full-step velocities of the whole kick, the
+// dissipation equals the drive work; booked with each contact's own kick it would not, since
+// the two large opposing contact forces hold the sphere and their own kicks never happen.
+struct Squeeze {
+  double work = 0, dissipated = 0, kinetic = 0;
+};
+
+Squeeze run_squeeze(double dt_fraction) {
+  const Material soil{3000.0, 4e7, 0.25, 0.8, 0.6, 0.25};
+  const Material steel{7850.0, 8e10, 0.25, 0.5, 0.1, 0.3};
+  const double r = 1e-3, L = 0.02;
+  DrillSettings d;
+  d.enabled = true;
+  d.mesh.add({-L, -L, 0}, {L, -L, 0}, {L, L, 0});
+  d.mesh.add({-L, -L, 0}, {L, L, 0}, {-L, L, 0});
+  d.outer_radius = 1.5 * L;
+  d.length = 1e-3;
+  d.elements = 1;
+  d.element_length = 1e-3;
+  // The plate's underside 40 µm lower than the sphere's top: both contacts loaded.
+  d.motion = DrillMotion(2 * r - 4e-5, {{MotionPhase::Kind::kDwell, 10.0, 20.0, 0.0}});
+  Particles p;
+  p.add(0.005, 0.0, r - 2e-5, r, soil.density);
+  ContainerSettings c;
+  c.cylinder = false;
+  c.floor = true;
+  DemSettings s;
+  s.dt = dt_fraction * rayleigh_time(r, soil);
+  s.gravity = 0.0;
+  s.accumulate_heat = true;
+  Dem dem(p, soil, steel, DampingModel::kCalibrated, s, c, d);
+  const auto steps = static_cast<std::int64_t>(std::ceil(0.05 / s.dt));
+  dem.run(steps);  // the start: the sphere takes up its steady rolling
+  Squeeze q;
+  const double w0 = dem.work(), k0 = dem.particles().kinetic_energy();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    dem.step();
+    EXPECT_EQ(dem.totals().drill_contacts, 1);
+    EXPECT_EQ(dem.totals().wall_contacts, 1);
+    q.dissipated += dem.totals().dissipated_power * s.dt;
+  }
+  q.work = dem.work() - w0;
+  q.kinetic = dem.particles().kinetic_energy() - k0;
+  std::printf("dt = %.2g x Rayleigh: drive work %.6g J, dissipated %.6g J, KE change %.3g J\n",
+              dt_fraction, q.work, q.dissipated, q.kinetic);
+  return q;
+}
+
+TEST(ThermalWork, ASphereHeldBetweenBitAndFloorDissipatesTheDriveWork) {
+  for (const double f : {0.2, 0.1}) {
+    const Squeeze q = run_squeeze(f);
+    ASSERT_GT(q.work, 0.0);
+    // The window's elastic energy change is bounded by the springs' energy at these loads
+    // (below 1e-3 of the work here); the booking's own step error is O(dt²).
+    EXPECT_NEAR(q.dissipated, q.work - q.kinetic, 0.01 * q.work) << "dt fraction " << f;
+  }
+}
+
 }  // namespace
 }  // namespace icedrill::engine

@@ -811,6 +811,13 @@ void Dem::body_forces() {
     const std::size_t chunk0 = first_chunk_from(own0);
     const std::size_t chunk1 = own1 >= na_ ? nchunks : first_chunk_from(own1);
     ContactForce cf;
+    struct Deferred {
+      double nx, ny, nz, delta, vrx, vry, vrz, wrx, wry, wrz;
+      double shear[3];
+      double* heat;  // the drill contact's heat sums, or null for a wall
+    };
+    Deferred deferred[2 + kMeshSlots];
+    int nd = 0;
     struct Hit {
       std::int32_t tri;
       Vec3 q;
@@ -831,19 +838,25 @@ void Dem::body_forces() {
         const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
         const double smi = std::sqrt(p_.mass[i]);
         const double wxi = p_.wx[i], wyi = p_.wy[i], wzi = p_.wz[i];
-        // This particle's mobility against a wall or the drill (which do not give).
-        const Mobility mob =
-            kHeat ? Mobility{p_.inv_mass[i], p_.inv_mass[i] + ri * ri * p_.inv_inertia[i],
-                             p_.inv_inertia[i]}
-                  : Mobility{};
         double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+        // With heat, each wall and drill contact's dissipated power is booked once all of
+        // this particle's forces are known (the full-step velocities need the whole kick,
+        // contact_law.h): the contact is kept here with its history as the step found it.
+        nd = 0;
+        auto defer = [&](double nx, double ny, double nz, double delta, double vrx, double vry,
+                         double vrz, double wrx, double wry, double wrz, const double* sh,
+                         double* heat) {
+          Deferred& e = deferred[nd++];
+          e = {nx, ny, nz, delta, vrx, vry, vrz, wrx, wry, wrz, {sh[0], sh[1], sh[2]}, heat};
+        };
         // Static wall contact with normal n (wall → particle) and overlap delta.
         auto wall = [&](double nx, double ny, double nz, double delta, double* sh) {
           const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny);
           const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
           const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
-          hertz_mindlin<kHeat>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
-                               cf, mob);
+          if constexpr (kHeat) defer(nx, ny, nz, delta, vrx, vry, vrz, wxi, wyi, wzi, sh, nullptr);
+          hertz_mindlin<false>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
+                               cf);
           fx += cf.fx;
           fy += cf.fy;
           fz += cf.fz;
@@ -851,9 +864,6 @@ void Dem::body_forces() {
           ty += -ri * cf.cy + cf.my;
           tz += -ri * cf.cz + cf.mz;
           ++loc.wall_contacts;
-          if constexpr (kHeat)
-            loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
-                                    cf.power.tangential_damping + cf.power.rolling;
         };
         if (c_.cylinder) {
           double* sh = &wall_shear_[3 * i];
@@ -962,8 +972,11 @@ void Dem::body_forces() {
           const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx) - vdz;
           // Rolling resistance acts on the spin relative to the drill (ω_drill = −om ẑ), or,
           // as LIGGGHTS 3.8 does for moving meshes, on the particle's own spin.
-          hertz_mindlin<kHeat>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
-                               wzi + om_roll, dt, &mesh_shear_[3 * us], cf, mob);
+          if constexpr (kHeat)
+            defer(nx, ny, nz, ri - hits[h].d, vrx, vry, vrz, wxi, wyi, wzi + om_roll,
+                  &mesh_shear_[3 * us], &mesh_heat_[6 * us]);
+          hertz_mindlin<false>(pd, nx, ny, nz, ri - hits[h].d, ri, smi, vrx, vry, vrz, wxi, wyi,
+                               wzi + om_roll, dt, &mesh_shear_[3 * us], cf);
           fx += cf.fx;
           fy += cf.fy;
           fz += cf.fz;
@@ -981,12 +994,39 @@ void Dem::body_forces() {
           if constexpr (kHeat) {
             double* hh = &mesh_heat_[6 * us];
             hh[0] += cf.a * dt;
-            hh[1] += cf.power.sliding * dt;
-            hh[2] += cf.power.normal_damping * dt;
-            hh[3] += cf.power.tangential_damping * dt;
-            hh[4] += cf.power.rolling * dt;
             hh[5] = std::clamp(std::floor(hits[h].q.z / d_.element_length), 0.0,
                                double(d_.elements - 1));
+          }
+        }
+        if constexpr (kHeat) {
+          // The whole half kick this particle gets at the end of the step (pair forces are
+          // in p_ already, the wall and drill forces in the local sums); a frozen one gets
+          // none. The contacts are evaluated again from the history the step found, with the
+          // same forces, and their power booked at the full-step velocities.
+          const bool moves = !p_.frozen[i];
+          const double hm = moves ? 0.5 * dt * p_.inv_mass[i] : 0.0;
+          const double hj = moves ? 0.5 * dt * p_.inv_inertia[i] : 0.0;
+          const double dvx = hm * (p_.fx[i] + fx), dvy = hm * (p_.fy[i] + fy);
+          const double dvz = hm * (p_.fz[i] + fz) - (moves ? 0.5 * dt * s_.gravity : 0.0);
+          const double dwx = hj * (p_.tx[i] + tx), dwy = hj * (p_.ty[i] + ty),
+                       dwz = hj * (p_.tz[i] + tz);
+          for (int q = 0; q < nd; ++q) {
+            const Deferred& e = deferred[q];
+            const FullStepKick kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
+                                    dvy - ri * (dwz * e.nx - dwx * e.nz),
+                                    dvz - ri * (dwx * e.ny - dwy * e.nx),
+                                    dwx,
+                                    dwy,
+                                    dwz};
+            double sh[3] = {e.shear[0], e.shear[1], e.shear[2]};
+            hertz_mindlin<true>(pd, e.nx, e.ny, e.nz, e.delta, ri, smi, e.vrx, e.vry, e.vrz, e.wrx,
+                                e.wry, e.wrz, dt, sh, cf, Mobility{}, &kick);
+            if (e.heat != nullptr) {
+              e.heat[1] += cf.power.sliding * dt;
+              e.heat[2] += cf.power.normal_damping * dt;
+              e.heat[3] += cf.power.tangential_damping * dt;
+              e.heat[4] += cf.power.rolling * dt;
+            }
             loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
                                     cf.power.tangential_damping + cf.power.rolling;
           }
