@@ -14,8 +14,8 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 14 and 15 (version 5; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
-12 and 13), run b with
+from bed seeds 16 and 17 (version 6; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
+12 and 13; version 5: 14 and 15), run b with
 timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
 diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
 """
@@ -37,10 +37,12 @@ BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial
 # the member replays (session 10) and the leave-one-out bed share of the intervals (session
 # 11) were written while reading version 3's diagnoses, so that the score is again on beds
 # nobody looked at; version 5 (session 11) again, after the verdict's RMSE check was given the
-# members replayed at the estimate while reading version 4's diagnoses.
+# members replayed at the estimate while reading version 4's diagnoses; version 6 (session 12)
+# again, made by the engine after two corrections (the drill's start clear of every sphere,
+# and the drill contacts' heat booked at the full-step velocities of the whole kick).
 RUNS = {
-    "a": {"bed.seed": 14},
-    "b": {"bed.seed": 15, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 16},
+    "b": {"bed.seed": 17, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -187,9 +189,10 @@ UNUSED = {"drive_power_lo", "drive_power_hi", "contact_g_lo", "contact_g_hi", "s
 SENSORS = ["bit", "element_6"]
 # Two noise seeds per (effect, magnitude): one per run. Each version's seeds are new (version 1:
 # 11, 21, nulls 101-105, 201-205; version 2: 12, 22, nulls 111-115, 211-215; version 3: 13,
-# 23, nulls 121-125, 221-225; version 4: 14, 24, nulls 131-135, 231-235).
-NOISE_SEEDS = {"a": [15], "b": [25]}
-NULL_SEEDS = {"a": [141, 142, 143, 144, 145], "b": [241, 242, 243, 244, 245]}
+# 23, nulls 121-125, 221-225; version 4: 14, 24, nulls 131-135, 231-235; version 5: 15, 25,
+# nulls 141-145, 241-245).
+NOISE_SEEDS = {"a": [16], "b": [26]}
+NULL_SEEDS = {"a": [151, 152, 153, 154, 155], "b": [251, 252, 253, 254, 255]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
