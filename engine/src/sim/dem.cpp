@@ -843,6 +843,9 @@ void Dem::body_forces() {
         // this particle's forces are known (the full-step velocities need the whole kick,
         // contact_law.h): the contact is kept here with its history as the step found it.
         nd = 0;
+        // A wall's power feeds only the step's dissipated_power total, booked with the pair
+        // contacts' (accumulate_power); the drill's feeds its frictional heat.
+        const bool book_wall = kHeat && s_.accumulate_power;
         auto defer = [&](double nx, double ny, double nz, double delta, double vrx, double vry,
                          double vrz, double wrx, double wry, double wrz, const double* sh,
                          double* heat) {
@@ -854,7 +857,7 @@ void Dem::body_forces() {
           const double vrx = p_.vx[i] - ri * (wyi * nz - wzi * ny);
           const double vry = p_.vy[i] - ri * (wzi * nx - wxi * nz);
           const double vrz = p_.vz[i] - ri * (wxi * ny - wyi * nx);
-          if constexpr (kHeat) defer(nx, ny, nz, delta, vrx, vry, vrz, wxi, wyi, wzi, sh, nullptr);
+          if (book_wall) defer(nx, ny, nz, delta, vrx, vry, vrz, wxi, wyi, wzi, sh, nullptr);
           hertz_mindlin<false>(pd, nx, ny, nz, delta, ri, smi, vrx, vry, vrz, wxi, wyi, wzi, dt, sh,
                                cf);
           fx += cf.fx;
