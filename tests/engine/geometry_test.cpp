@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <utility>
 
 #include "icedrill/core/error.h"
 #include "icedrill/engine/auger.h"
@@ -22,6 +23,17 @@ Material soil() {
   return Material{3000.0, 4e7, 0.25, 0.8, 0.3, 0.5};
 }
 
+// The particles `p` against the drill `d` alone (no container, no gravity, a tiny step): the
+// construction evaluates the forces once.
+Dem drill_only(Particles p, DrillSettings d) {
+  ContainerSettings c;
+  c.cylinder = c.floor = false;
+  DemSettings s;
+  s.dt = 1e-7;
+  s.gravity = 0;
+  return Dem(std::move(p), soil(), soil(), DampingModel::kCalibrated, s, c, std::move(d));
+}
+
 // Force on one particle resting at `pos` with velocity `vel`, touching only `mesh` (static).
 Vec3 mesh_force(const TriangleMesh& mesh, Vec3 pos, Vec3 vel, std::int64_t* contacts) {
   Particles p;
@@ -35,12 +47,7 @@ Vec3 mesh_force(const TriangleMesh& mesh, Vec3 pos, Vec3 vel, std::int64_t* cont
   d.outer_radius = 1.0;
   d.length = 1.0;
   d.motion = DrillMotion(-0.5, {});  // the body frame's z = 0 at world z = −0.5
-  ContainerSettings c;
-  c.cylinder = c.floor = false;
-  DemSettings s;
-  s.dt = 1e-7;
-  s.gravity = 0;
-  Dem dem(p, soil(), soil(), DampingModel::kCalibrated, s, c, d);
+  const Dem dem = drill_only(p, d);
   *contacts = dem.totals().drill_contacts;
   return {dem.particles().fx[0], dem.particles().fy[0], dem.particles().fz[0]};
 }
@@ -260,13 +267,7 @@ std::int64_t start_contacts(const Particles& p, const AugerGeometry& g, double t
   d.outer_radius = g.outer_radius;
   d.length = g.length;
   d.motion = DrillMotion(tip, {{MotionPhase::Kind::kDrill, 1.0, 20.0, 1e-3}});
-  ContainerSettings c;
-  c.cylinder = c.floor = false;
-  DemSettings s;
-  s.dt = 1e-7;
-  s.gravity = 0;
-  Dem dem(p, soil(), soil(), DampingModel::kCalibrated, s, c, d);
-  return dem.totals().drill_contacts;
+  return drill_only(p, d).totals().drill_contacts;
 }
 
 TEST(DrillStart, TheDrillStartsClearOfEverySphere) {
