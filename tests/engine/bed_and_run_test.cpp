@@ -13,6 +13,7 @@
 #include "icedrill/engine/bed.h"
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
+#include "icedrill/engine/triangle_mesh.h"
 #include "support/cli.h"
 
 namespace icedrill::engine {
@@ -73,6 +74,30 @@ TEST(Bed, SettledBedKeepsEveryParticleAndComesToRest) {
   d3["materials"]["soil"]["thermal_conductivity"] = 10.0;
   d3["protocol"]["rpm"] = 100;
   EXPECT_EQ(bed_cache_key(parse_scenario(d3, "x")), bed_cache_key(sc));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Bed, TheDrillsFootprintIsItsOwnRadius) {
+  // The auger's outer radius; for an STL drill the mesh's, here a plate 24 mm square (its
+  // corners 12√2 mm from the axis) in millimetres, wider than the auger default: the start
+  // height must count the spheres under all of it.
+  const auto dir = icedrill::testing::temp_dir("footprint");
+  const Scenario auger = parse_scenario(small_doc(dir.string()), "small.json");
+  EXPECT_DOUBLE_EQ(drill_footprint(auger), 0.004);
+  TriangleMesh m;
+  m.add({-12, -12, 0}, {12, -12, 0}, {12, 12, 0});
+  m.add({-12, -12, 0}, {12, 12, 0}, {-12, 12, 0});
+  {
+    std::ofstream f(dir / "plate.stl", std::ios::binary);
+    f << to_binary_stl(m);
+  }
+  core::Json d = small_doc(dir.string());
+  d["bed"]["bucket_diameter_mm"] = 40;
+  d["drill"]["geometry"] = "stl";
+  d["drill"]["stl_file"] = "plate.stl";
+  d["drill"]["stl_scale"] = 1e-3;
+  const Scenario stl = parse_scenario(d, (dir / "s.json").string());
+  EXPECT_NEAR(drill_footprint(stl), 12e-3 * std::sqrt(2.0), 1e-9);
   std::filesystem::remove_all(dir);
 }
 

@@ -13,6 +13,7 @@
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/core/rng.h"
+#include "icedrill/engine/triangle_mesh.h"
 
 namespace icedrill::engine {
 
@@ -209,6 +210,14 @@ double drill_start_top(const Particles& p, double footprint) {
   return top;
 }
 
+double drill_footprint(const Scenario& sc) {
+  if (sc.drill.geometry != "stl") return sc.drill.auger.outer_radius;
+  double rmax = 0.0;
+  for (const Triangle& t : read_stl(sc.drill.stl_file, sc.drill.stl_scale).triangles)
+    for (const Vec3& v : {t.a, t.b, t.c}) rmax = std::max(rmax, std::hypot(v.x, v.y));
+  return rmax;
+}
+
 namespace {
 void measure_top(const Particles& p, double footprint, PreparedBed& out) {
   std::vector<double> tops;
@@ -242,7 +251,7 @@ PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress) {
         Dem dem = make_dem(sc, out.state, 1, DrillSettings{}, false);
         // The heights stored beside the state are not read back: measured again, so that a
         // bed cached before a change of the rule starts the drill where the rule says.
-        measure_top(dem.particles(), sc.drill.auger.outer_radius, out);
+        measure_top(dem.particles(), drill_footprint(sc), out);
         out.particles = dem.particles().size();
         out.kinetic_energy = dem.particles().kinetic_energy();
         return out;
@@ -292,7 +301,7 @@ PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress) {
   dem.save(st);
   out.state = st.str();
   out.particles = n;
-  measure_top(dem.particles(), sc.drill.auger.outer_radius, out);
+  measure_top(dem.particles(), drill_footprint(sc), out);
   out.settle_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (sc.bed.cache) {
     std::string blob = magic;

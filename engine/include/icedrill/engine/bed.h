@@ -34,6 +34,9 @@ Particles insert_bed(const Scenario& sc);
 // lies just outside the cylinder count: measured by the centres alone, the bit's side would
 // start inside such a sphere, whose overlap then releases its elastic energy at once.)
 double drill_start_top(const Particles& p, double footprint);
+// The radius of the drill's footprint: the auger's outer radius, or for an STL drill the
+// largest distance of a mesh vertex from its axis.
+double drill_footprint(const Scenario& sc);
 // Everything that shapes the settled bed, as canonical JSON text (hashed for the file name).
 std::string bed_cache_key(const Scenario& sc);
 // Loads the bed from the cache or inserts and settles it (and stores it when caching is on).
