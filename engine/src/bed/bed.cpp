@@ -212,10 +212,7 @@ double drill_start_top(const Particles& p, double footprint) {
 
 double drill_footprint(const Scenario& sc) {
   if (sc.drill.geometry != "stl") return sc.drill.auger.outer_radius;
-  double rmax = 0.0;
-  for (const Triangle& t : read_stl(sc.drill.stl_file, sc.drill.stl_scale).triangles)
-    for (const Vec3& v : {t.a, t.b, t.c}) rmax = std::max(rmax, std::hypot(v.x, v.y));
-  return rmax;
+  return max_radius_about_z(read_stl(sc.drill.stl_file, sc.drill.stl_scale));
 }
 
 namespace {

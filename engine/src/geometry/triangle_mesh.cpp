@@ -1,6 +1,7 @@
 #include "icedrill/engine/triangle_mesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -130,6 +131,13 @@ TriangleMesh parse_stl(const std::string& content, const std::string& source, do
     if (84 + 50ull * count == content.size()) ascii = false;
   }
   return ascii ? parse_ascii(content, source, scale) : parse_binary(content, source, scale);
+}
+
+double max_radius_about_z(const TriangleMesh& mesh) {
+  double rmax = 0.0;
+  for (const Triangle& t : mesh.triangles)
+    for (const Vec3& v : {t.a, t.b, t.c}) rmax = std::max(rmax, std::hypot(v.x, v.y));
+  return rmax;
 }
 
 TriangleMesh read_stl(const std::string& path, double scale) {

@@ -60,13 +60,10 @@ DrillSettings drill_settings(const Scenario& sc, double bed_top) {
   d.outer_radius = sc.drill.auger.outer_radius;
   d.shaft_radius = sc.drill.auger.shaft_radius;
   if (sc.drill.geometry == "stl") {
-    double rmax = 0.0, zmax = 0.0;
+    double zmax = 0.0;
     for (const Triangle& t : d.mesh.triangles)
-      for (const Vec3& v : {t.a, t.b, t.c}) {
-        rmax = std::max(rmax, std::hypot(v.x, v.y));
-        zmax = std::max(zmax, v.z);
-      }
-    d.outer_radius = rmax;
+      for (const Vec3& v : {t.a, t.b, t.c}) zmax = std::max(zmax, v.z);
+    d.outer_radius = max_radius_about_z(d.mesh);
     d.length = zmax;
     d.element_length = zmax / sc.drill.elements;
   }

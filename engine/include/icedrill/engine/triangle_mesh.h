@@ -50,6 +50,8 @@ struct TriangleMesh {
 TriangleMesh read_stl(const std::string& path, double scale = 1.0);
 // Parses STL content already in memory (same checks; `source` names it in errors).
 TriangleMesh parse_stl(const std::string& content, const std::string& source, double scale);
+// The largest distance of a vertex from the z axis [m] (0 for an empty mesh).
+double max_radius_about_z(const TriangleMesh& mesh);
 // Writes a mesh as binary STL (for inspection and for the LIGGGHTS benchmark).
 std::string to_binary_stl(const TriangleMesh& mesh);
 std::string to_ascii_stl(const TriangleMesh& mesh, const std::string& name = "icedrill");
