@@ -1023,7 +1023,7 @@ void Dem::body_forces() {
                                     dwz};
             double sh[3] = {e.shear[0], e.shear[1], e.shear[2]};
             hertz_mindlin<true>(pd, e.nx, e.ny, e.nz, e.delta, ri, smi, e.vrx, e.vry, e.vrz, e.wrx,
-                                e.wry, e.wrz, dt, sh, cf, Mobility{}, &kick);
+                                e.wry, e.wrz, dt, sh, cf, kick);
             if (e.heat != nullptr) {
               e.heat[1] += cf.power.sliding * dt;
               e.heat[2] += cf.power.normal_damping * dt;

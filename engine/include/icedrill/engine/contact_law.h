@@ -31,24 +31,16 @@ struct ContactForce {
   ContactPower power;
 };
 
-// How readily a contact's own force changes the relative velocity at the contact over half
-// a step, per unit force and time: normal Σ 1/m, tangential Σ (1/m + r²/I) (the spin
-// follows a tangential force too), rolling Σ 1/I (a wall or the drill adds nothing).
-struct Mobility {
-  double normal = 0.0, tangential = 0.0, rolling = 0.0;
-};
-
 // What the whole step's kick (every force and torque on the bodies, not this contact's alone)
 // adds over half a step to the relative velocity at the contact point (dv) and to the
-// relative spin (dw). When given, the dissipated power is booked with these full-step
-// velocities instead of the own-kick estimate from Mobility.
+// relative spin (dw): the dissipated power is booked at these full-step velocities.
 struct FullStepKick {
   double dvx = 0.0, dvy = 0.0, dvz = 0.0, dwx = 0.0, dwy = 0.0, dwz = 0.0;
 };
 
 // n: unit normal pointing from body j to body i; vr = velocity of i's surface point minus
 // j's at the contact; wr = ω_i − ω_j; shear: the tangential history ξ (in/out);
-// sqrt_m_eff = sqrt(m*) (precomputed per pair by the callers); mob: read only when kPower
+// sqrt_m_eff = sqrt(m*) (precomputed per pair by the callers); full: read only when kPower
 // asks for the dissipated power.
 //
 // Dissipated power and the time step. The forces of a step are evaluated with the half-step
@@ -57,19 +49,17 @@ struct FullStepKick {
 // velocity, the dissipation is off by a first-order term; for the CDT rolling torque, whose
 // direction follows the sign of ω_rel, it is worse: at rest ω_rel chatters about zero, and
 // −M·ω_rel at the half step books |M|·|ω_rel| every step although the spin energy only
-// oscillates. Each channel's power is therefore evaluated at the full step: with `full`, the
-// kick of every force on the bodies (exact: the booked heat is the energy the step's
-// kicks take out); without it, with this contact's own kick (mob), e.g. rolling
-// −M·(ω_rel + dt/2 · M·Σ 1/I), which is exact for a body with one contact but overbooks a
-// body held between several: for one pressed between two surfaces the own kicks of the two
-// large opposing forces do not happen, and sliding books dt/2·Σ(1/m + r²/I)·|Ft|² too much
-// every step (session 12: at 0.2 x Rayleigh more heat than the drive's work).
+// oscillates. Each channel's power is therefore evaluated at the full step with `full`, the
+// kick of every force on the bodies (exact: the booked heat is the energy the step's kicks
+// take out; zero by default, the half-step velocities). The particle–particle kernel
+// (pair_batch.cpp) estimates it with each contact's own kick instead, e.g. rolling
+// −M·(ω_rel + dt/2 · M·Σ 1/I): exact for a body with one contact, wrong for a body held
+// between several, whose large opposing forces' own kicks do not happen (docs/engine.md).
 template <bool kPower>
 inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double nz, double delta,
                           double r_eff, double sqrt_m_eff, double vrx, double vry, double vrz,
                           double wrx, double wry, double wrz, double dt, double* shear,
-                          ContactForce& out, const Mobility& mob = Mobility{},
-                          const FullStepKick* full = nullptr) {
+                          ContactForce& out, const FullStepKick& full = FullStepKick{}) {
   const double sq = std::sqrt(r_eff * delta);
   const double q = std::sqrt(sq);  // (R* δ)^(1/4): both damping coefficients scale with it
   const double sm = sqrt_m_eff;
@@ -140,23 +130,10 @@ inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double 
     out.mz = mz;
   }
   if constexpr (kPower) {
-    // Full-step relative velocities: the whole kick when given, else this contact's own
-    // (see above).
-    const double h = 0.5 * dt;
-    double vn_full, vfx, vfy, vfz;
-    if (full != nullptr) {
-      const double ux = vrx + full->dvx, uy = vry + full->dvy, uz = vrz + full->dvz;
-      vn_full = ux * nx + uy * ny + uz * nz;
-      vfx = ux - vn_full * nx;
-      vfy = uy - vn_full * ny;
-      vfz = uz - vn_full * nz;
-    } else {
-      vn_full = vn + h * mob.normal * fn;
-      const double ht = h * mob.tangential;
-      vfx = vtx + ht * ftx;
-      vfy = vty + ht * fty;
-      vfz = vtz + ht * ftz;
-    }
+    // Full-step relative velocities (see above).
+    const double ux = vrx + full.dvx, uy = vry + full.dvy, uz = vrz + full.dvz;
+    const double vn_full = ux * nx + uy * ny + uz * nz;
+    const double vfx = ux - vn_full * nx, vfy = uy - vn_full * ny, vfz = uz - vn_full * nz;
     out.power.normal_damping = -fn_d * vn_full;
     if (sliding) {
       out.power.sliding = -(ftx * vfx + fty * vfy + ftz * vfz);
@@ -165,14 +142,8 @@ inline void hertz_mindlin(const PairConstants& pc, double nx, double ny, double 
       out.power.sliding = 0.0;
       out.power.tangential_damping = gt * (vtx * vfx + vty * vfy + vtz * vfz);
     }
-    if (full != nullptr) {
-      out.power.rolling =
-          -(out.mx * (wrx + full->dwx) + out.my * (wry + full->dwy) + out.mz * (wrz + full->dwz));
-    } else {
-      const double hr = h * mob.rolling;
-      out.power.rolling = -(out.mx * (wrx + hr * out.mx) + out.my * (wry + hr * out.my) +
-                            out.mz * (wrz + hr * out.mz));
-    }
+    out.power.rolling =
+        -(out.mx * (wrx + full.dwx) + out.my * (wry + full.dwy) + out.mz * (wrz + full.dwz));
   }
 }
 
