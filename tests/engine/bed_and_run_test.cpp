@@ -101,6 +101,43 @@ TEST(Bed, TheDrillsFootprintIsItsOwnRadius) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Bed, StartTrimRemovesTheHighestSpheresInTheFootprintOnly) {
+  const auto dir = icedrill::testing::temp_dir("start-trim");
+  core::Json d = small_doc(dir.string());
+  d["drill"]["start_trim"] = 3;
+  const Scenario sc = parse_scenario(d, "small.json");
+  const PreparedBed settled = prepare_settled_bed(sc, 1, false);
+  const PreparedBed bed = prepare_bed(sc, 1, false);
+  EXPECT_TRUE(bed.from_cache);  // the cached bed is the untrimmed one
+  EXPECT_EQ(bed.trimmed, 3u);
+  ASSERT_EQ(bed.particles + 3, settled.particles);
+  // The tops of the spheres that reach into the footprint, highest first: the three highest
+  // are gone and the drill starts on the fourth.
+  const double fp = drill_footprint(sc);
+  auto tops = [&](const Particles& p, bool inside) {
+    std::vector<double> t;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if ((std::hypot(p.x[i], p.y[i]) < fp + p.radius[i]) == inside)
+        t.push_back(p.z[i] + p.radius[i]);
+    std::sort(t.rbegin(), t.rend());
+    return t;
+  };
+  const Dem before = make_dem(sc, settled.state, 1, DrillSettings{}, false);
+  const Dem after = make_dem(sc, bed.state, 1, DrillSettings{}, false);
+  const auto in0 = tops(before.particles(), true), in1 = tops(after.particles(), true);
+  ASSERT_GT(in0.size(), 4u);
+  EXPECT_EQ(in1.size() + 3, in0.size());
+  EXPECT_DOUBLE_EQ(bed.top_z, in0[3]);
+  EXPECT_DOUBLE_EQ(in1[0], in0[3]);
+  EXPECT_EQ(tops(after.particles(), false), tops(before.particles(), false));  // the rest stays
+  // Without the key nothing is removed.
+  const PreparedBed plain = prepare_bed(parse_scenario(small_doc(dir.string()), "s"), 1, false);
+  EXPECT_EQ(plain.trimmed, 0u);
+  EXPECT_EQ(plain.state, settled.state);
+  EXPECT_DOUBLE_EQ(plain.top_z, in0[0]);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Run, RestartContinuesBitIdentically) {
   const auto dir = icedrill::testing::temp_dir("restart");
   const Scenario sc = parse_scenario(small_doc(dir.string()), "small.json");

@@ -210,6 +210,19 @@ double drill_start_top(const Particles& p, double footprint) {
   return top;
 }
 
+std::vector<std::uint8_t> drill_start_strays(const Particles& p, double footprint, int count) {
+  std::vector<std::size_t> reach;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (std::hypot(p.x[i], p.y[i]) < footprint + p.radius[i]) reach.push_back(i);
+  const std::size_t k = std::min(reach.size(), static_cast<std::size_t>(std::max(count, 0)));
+  auto top = [&](std::size_t i) { return p.z[i] + p.radius[i]; };
+  std::partial_sort(reach.begin(), reach.begin() + static_cast<std::ptrdiff_t>(k), reach.end(),
+                    [&](std::size_t a, std::size_t b) { return top(a) > top(b); });
+  std::vector<std::uint8_t> drop(p.size(), 0);
+  for (std::size_t q = 0; q < k; ++q) drop[reach[q]] = 1;
+  return drop;
+}
+
 double drill_footprint(const Scenario& sc) {
   if (sc.drill.geometry != "stl") return sc.drill.auger.outer_radius;
   return max_radius_about_z(read_stl(sc.drill.stl_file, sc.drill.stl_scale));
@@ -228,7 +241,29 @@ void measure_top(const Particles& p, double footprint, PreparedBed& out) {
 }
 }  // namespace
 
+namespace {
+// drill.start_trim: the settled bed (as cached) less its highest spheres in the footprint.
+void trim_strays(const Scenario& sc, PreparedBed& bed) {
+  if (sc.drill.start_trim <= 0) return;
+  Dem dem = make_dem(sc, bed.state, 1, DrillSettings{}, false);
+  const double footprint = drill_footprint(sc);
+  bed.trimmed = dem.remove(drill_start_strays(dem.particles(), footprint, sc.drill.start_trim));
+  std::ostringstream st;
+  dem.save(st);
+  bed.state = st.str();
+  bed.particles = dem.particles().size();
+  bed.kinetic_energy = dem.particles().kinetic_energy();
+  measure_top(dem.particles(), footprint, bed);
+}
+}  // namespace
+
 PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress) {
+  PreparedBed out = prepare_settled_bed(sc, threads, progress);
+  trim_strays(sc, out);
+  return out;
+}
+
+PreparedBed prepare_settled_bed(const Scenario& sc, int threads, bool progress) {
   PreparedBed out;
   const std::string key = bed_cache_key(sc);
   std::ostringstream name;

@@ -254,7 +254,8 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   const Section dr = root.child("drill");
   dr.known({"geometry", "outer_diameter_mm", "shaft_diameter_mm", "pitch_mm", "flight_thickness_mm",
             "length_mm", "bit_height_mm", "teeth", "tooth_height_mm", "tooth_width_mm",
-            "segments_per_turn", "elements", "stl_file", "stl_scale", "start_gap_mm"});
+            "segments_per_turn", "elements", "stl_file", "stl_scale", "start_gap_mm",
+            "start_trim"});
   sc.drill.geometry = dr.text("geometry", "auger", {"auger", "stl", "none"});
   AugerGeometry& a = sc.drill.auger;
   a.outer_radius = 0.5 * kMm * dr.number("outer_diameter_mm", 25.0, 1.0, 1000.0);
@@ -273,6 +274,7 @@ Scenario parse_scenario(const Json& doc, const std::string& source) {
   a.segments_per_turn = static_cast<int>(dr.integer("segments_per_turn", 36, 6, 720));
   sc.drill.elements = static_cast<int>(dr.integer("elements", 30, 1, 10000));
   sc.drill.start_gap = kMm * dr.number("start_gap_mm", 0.0, 0.0, 1000.0);
+  sc.drill.start_trim = static_cast<int>(dr.integer("start_trim", 0, 0, 1000));
   if (sc.drill.geometry == "stl") {
     std::string f = dr.text("stl_file", "");
     if (f.empty())

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <istream>
@@ -341,16 +342,65 @@ void Dem::reorder() {
     key[i] = spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2 |
              (p_.frozen[i] ? std::uint64_t(1) << 63 : 0);
   }
-  std::vector<std::int32_t> new_to_old(n), old_to_new(n);
+  std::vector<std::int32_t> new_to_old(n);
   std::iota(new_to_old.begin(), new_to_old.end(), 0);
   std::stable_sort(new_to_old.begin(), new_to_old.end(),
                    [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
-  for (std::size_t k = 0; k < n; ++k)
+  apply_order(new_to_old);
+}
+
+std::size_t Dem::remove(std::span<const std::uint8_t> drop) {
+  const std::size_t n = p_.size();
+  if (drop.size() != n)
+    throw core::InternalError("Dem::remove: " + std::to_string(drop.size()) + " flags for " +
+                              std::to_string(n) + " particles");
+  std::vector<std::int32_t> new_to_old;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!drop[i]) new_to_old.push_back(static_cast<std::int32_t>(i));
+  const std::size_t removed = n - new_to_old.size();
+  if (removed == 0) return 0;
+  apply_order(new_to_old);
+  // Ids stay a numbering 0..size−1 (outputs are ordered by id), in their old order.
+  std::vector<std::int32_t> renum(n, 0);
+  for (std::int32_t id : p_.id) renum[static_cast<std::size_t>(id)] = 1;
+  std::int32_t next = 0;
+  for (std::int32_t& r : renum) r = r ? next++ : -1;
+  for (std::int32_t& id : p_.id) id = renum[static_cast<std::size_t>(id)];
+  // The forces of the step to come are the last step's less the removed contacts. That step
+  // evaluated them at the half-step velocities and advanced each tangential spring by its
+  // slip over dt; they are evaluated again at those velocities (the last half kick undone)
+  // with dt = 0, which leaves the springs as the step left them. Velocities and histories
+  // are then put back bit for bit.
+  const auto nb = nb_shear_, wall = wall_shear_, floor = floor_shear_, mesh = mesh_shear_;
+  const auto tri = mesh_tri_;
+  const Particles moving = p_;
+  const double dt = s_.dt;
+  for (std::size_t i = 0; i < na_; ++i)
+    if (!p_.frozen[i]) half_kick(p_, i, -0.5 * dt, s_.gravity);
+  s_.dt = 0.0;
+  compute_forces();
+  s_.dt = dt;
+  for (auto [v, v0] : {std::pair{&p_.vx, &moving.vx}, {&p_.vy, &moving.vy}, {&p_.vz, &moving.vz},
+                       {&p_.wx, &moving.wx}, {&p_.wy, &moving.wy}, {&p_.wz, &moving.wz}})
+    *v = *v0;
+  nb_shear_ = nb;
+  wall_shear_ = wall;
+  floor_shear_ = floor;
+  mesh_shear_ = mesh;
+  mesh_tri_ = tri;
+  return removed;
+}
+
+void Dem::apply_order(std::span<const std::int32_t> new_to_old) {
+  const std::size_t n = p_.size(), m = new_to_old.size();
+  constexpr std::int32_t kGone = -1;
+  std::vector<std::int32_t> old_to_new(n, kGone);
+  for (std::size_t k = 0; k < m; ++k)
     old_to_new[static_cast<std::size_t>(new_to_old[k])] = static_cast<std::int32_t>(k);
   p_.permute(new_to_old);
   auto perm = [&](auto& v, std::size_t w) {
-    auto tmp = v;
-    for (std::size_t k = 0; k < n; ++k)
+    std::remove_reference_t<decltype(v)> tmp(m * w);
+    for (std::size_t k = 0; k < m; ++k)
       for (std::size_t q = 0; q < w; ++q)
         tmp[k * w + q] = v[static_cast<std::size_t>(new_to_old[k]) * w + q];
     v.swap(tmp);
@@ -362,16 +412,22 @@ void Dem::reorder() {
   perm(mesh_tri_, kMeshSlots);
   perm(mesh_shear_, 3 * kMeshSlots);
   perm(mesh_heat_, 6 * kMeshSlots);
-  for (PairExchange& e : spilled_) {
-    e.i = old_to_new[static_cast<std::size_t>(e.i)];
-    e.j = old_to_new[static_cast<std::size_t>(e.j)];
-  }
-  for (StaticPair& e : static_pairs_) {
-    e.i = old_to_new[static_cast<std::size_t>(e.i)];
-    e.j = old_to_new[static_cast<std::size_t>(e.j)];
+  // Entries that name a removed particle go with it (the heat a removed particle had
+  // exchanged this thermal step is not handed on).
+  auto renumber = [&](auto& list, auto&& ends) {
+    std::erase_if(list, [&](auto& e) {
+      for (std::int32_t* q : ends(e)) {
+        *q = old_to_new[static_cast<std::size_t>(*q)];
+        if (*q == kGone) return true;
+      }
+      return false;
+    });
+  };
+  renumber(spilled_, [](PairExchange& e) { return std::array{&e.i, &e.j}; });
+  renumber(static_pairs_, [](StaticPair& e) { return std::array{&e.i, &e.j}; });
+  renumber(static_walls_, [](StaticWall& e) { return std::array{&e.i}; });
+  for (StaticPair& e : static_pairs_)
     if (e.i > e.j) std::swap(e.i, e.j);
-  }
-  for (StaticWall& e : static_walls_) e.i = old_to_new[static_cast<std::size_t>(e.i)];
   // Re-map the list's history to the new indices, then rebuild.
   std::vector<Carry> carry;
   for (std::size_t i = 0; i < n; ++i)
@@ -380,6 +436,7 @@ void Dem::reorder() {
           (!s_.accumulate_heat || !nonzero5(&nb_heat_[5 * std::size_t(k)])))
         continue;
       std::int32_t a = old_to_new[i], b = old_to_new[static_cast<std::size_t>(nb_j_[k])];
+      if (a == kGone || b == kGone) continue;
       const bool flip = a > b;
       if (flip) std::swap(a, b);
       carry.push_back({a, b, k, flip});
@@ -390,13 +447,13 @@ void Dem::reorder() {
   std::vector<double> old_shear = std::move(nb_shear_), old_heat = std::move(nb_heat_);
   nb_shear_.clear();
   nb_heat_.clear();
-  nb_start_.assign(n + 1, 0);
+  nb_start_.assign(m + 1, 0);
   nb_j_.clear();
   // Build a temporary list holding only the carried entries, sorted, so that
   // build_lists() transfers them as if they had always been in this order.
-  std::vector<std::int32_t> cnt(n + 1, 0);
+  std::vector<std::int32_t> cnt(m + 1, 0);
   for (const Carry& c : carry) ++cnt[static_cast<std::size_t>(c.a) + 1];
-  for (std::size_t i = 0; i < n; ++i) nb_start_[i + 1] = nb_start_[i] + cnt[i + 1];
+  for (std::size_t i = 0; i < m; ++i) nb_start_[i + 1] = nb_start_[i] + cnt[i + 1];
   nb_j_.resize(carry.size());
   nb_shear_.resize(3 * carry.size());
   nb_heat_.resize(s_.accumulate_heat ? 5 * carry.size() : 0);

@@ -40,6 +40,8 @@ core::Json RunSummary::to_json() const {
       {"neighbour_rebuilds", rebuilds},
       {"bed_from_cache", bed_from_cache},
       {"bed_top_mm", bed_top * 1e3},
+      {"bed_surface_mm", bed_surface * 1e3},
+      {"bed_trimmed_particles", bed_trimmed},
       {"frozen_particles", frozen},
       {"thawed_particles", thawed},
       {"heat", heat}};
@@ -469,6 +471,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
                           static_cast<double>(std::max<std::size_t>(1, n));
   sum.rebuilds = dem.rebuilds() - rebuilds0;
   sum.bed_top = bed_top;
+  sum.bed_surface = bed.surface_z;
+  sum.bed_trimmed = bed.trimmed;
   {
     const auto& tq = rec.series.columns["torque"];
     const auto& fz = rec.series.columns["force"];

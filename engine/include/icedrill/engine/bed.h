@@ -22,6 +22,7 @@ struct PreparedBed {
   std::string cache_file;
   std::int64_t settle_steps = 0;
   double settle_wall_s = 0.0;
+  std::size_t trimmed = 0;  // spheres removed by drill.start_trim
 };
 
 // Per-zone particle counts for the scenario (explicit count split by volume, or from depth).
@@ -34,13 +35,19 @@ Particles insert_bed(const Scenario& sc);
 // lies just outside the cylinder count: measured by the centres alone, the bit's side would
 // start inside such a sphere, whose overlap then releases its elastic energy at once.)
 double drill_start_top(const Particles& p, double footprint);
+// Flags (one per particle) the `count` spheres with the highest tops among those that reach
+// into the footprint: what drill.start_trim removes before drilling.
+std::vector<std::uint8_t> drill_start_strays(const Particles& p, double footprint, int count);
 // The radius of the drill's footprint: the auger's outer radius, or for an STL drill the
 // largest distance of a mesh vertex from its axis.
 double drill_footprint(const Scenario& sc);
 // Everything that shapes the settled bed, as canonical JSON text (hashed for the file name).
 std::string bed_cache_key(const Scenario& sc);
-// Loads the bed from the cache or inserts and settles it (and stores it when caching is on).
+// Loads the bed from the cache or inserts and settles it (and stores it when caching is on),
+// then removes drill.start_trim strays (after the cache: the trim is not part of its key).
 PreparedBed prepare_bed(const Scenario& sc, int threads, bool progress);
+// The settled bed as cached, nothing removed.
+PreparedBed prepare_settled_bed(const Scenario& sc, int threads, bool progress);
 // A Dem over a bed state with the scenario's container and an optional drill.
 Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSettings drill,
              bool accumulate_heat, bool accumulate_power = true);

@@ -130,6 +130,12 @@ class Dem {
   // Returns how many were freed.
   std::size_t thaw(double z_min, double radius);
 
+  // Removes the flagged particles (one flag per particle, in the current order) with every
+  // contact history that names them; the others keep theirs, their order and, renumbered
+  // 0..size−1 in the same order, their ids; the forces are computed again. The permute
+  // listener is told (new_to_old shorter than the old size). Returns how many went.
+  std::size_t remove(std::span<const std::uint8_t> drop);
+
   // Hands over, and clears, everything accumulated for the heat side since the last call.
   void take_thermal(ThermalStepInput& out);
   // Called with new_to_old whenever particles are re-ordered.
@@ -146,6 +152,9 @@ class Dem {
   void build_lists();
   void precompute_pairs();
   void reorder();
+  // Re-orders to new_to_old (new index k is old new_to_old[k]); old indices it does not list
+  // are dropped, with their histories. Rebuilds the lists.
+  void apply_order(std::span<const std::int32_t> new_to_old);
   void compute_forces(bool book_heat = false);
   template <bool kHeat>
   void pair_forces();

@@ -60,6 +60,10 @@ struct DrillSpec {
   double stl_scale = 1.0;
   int elements = 30;
   double start_gap = 0.0;  // m between the bit and the bed surface at t = 0
+  // How many of the highest spheres reaching into the drill's footprint are removed from the
+  // settled bed before drilling (strays standing above the surface); the tip then starts at
+  // the highest of the others. 0: none removed.
+  int start_trim = 0;
 };
 
 struct SolverSpec {
