@@ -22,6 +22,7 @@
 #include "icedrill/diagnose/locate.h"
 #include "icedrill/diagnose/recording.h"
 #include "icedrill/diagnose/report.h"
+#include "icedrill/engine/scenario.h"
 #include "icedrill/diagnose/run_file_series.h"
 #include "icedrill/diagnose/scenario_view.h"
 #include "icedrill/diagnose/series.h"
@@ -36,6 +37,7 @@ struct DiagnoseArgs {
   int realisations = 0;
   bool no_timing = false;
   int member_replays = 2;
+  double step_scale = 1.0;
   bool json = false;
 };
 
@@ -116,6 +118,19 @@ std::uint64_t realisation_seed(const core::Json& scenario, int k) {
   return seed + 1000u * static_cast<std::uint64_t>(k);
 }
 
+// --realisation-step-scale: the member's timestep is the scenario's times `scale` (its
+// solver.timestep_s when it gives one, else its timestep fraction or the engine's default).
+void scale_timestep(core::Json& scenario, double scale) {
+  core::Json& solver = scenario["solver"];
+  if (solver.contains("timestep_s") && solver["timestep_s"].is_number())
+    solver["timestep_s"] = scale * solver["timestep_s"].get<double>();
+  else
+    solver["timestep_fraction"] =
+        scale * (solver.contains("timestep_fraction") && solver["timestep_fraction"].is_number()
+                     ? solver["timestep_fraction"].get<double>()
+                     : engine::SolverSpec{}.timestep_fraction);
+}
+
 void export_lanes(const DiagnoseArgs& a) {
   if (a.out.empty())
     throw core::InputError("--export-lanes needs -o DIR", "icedrill diagnose",
@@ -154,6 +169,9 @@ void run_diagnose(const DiagnoseArgs& a) {
     throw core::InputError("--realisations " + std::to_string(a.realisations), "icedrill diagnose",
                            "give 0 (none) or 2 to 16 other bed seeds (a spread needs at least "
                            "three beds)");
+  if (!(a.step_scale >= 0.25 && a.step_scale <= 1.0))
+    throw core::InputError("--realisation-step-scale " + std::to_string(a.step_scale),
+                           "icedrill diagnose", "give a factor from 0.25 to 1 (1: off)");
   // Everything that can be wrong with the inputs is checked before any simulation.
   const Recording rec = read_recording(a.recording);
   const core::Json scenario = core::read_json_file(a.scenario);
@@ -192,6 +210,7 @@ void run_diagnose(const DiagnoseArgs& a) {
     TraceJob& j = jobs[std::size_t(k)];
     j.scenario = scenario;
     j.scenario["bed"]["seed"] = realisation_seed(scenario, k);
+    if (k % 2 == 0 && a.step_scale != 1.0) scale_timestep(j.scenario, a.step_scale);
     j.path = a.run.empty() ? "" : a.run + ".realisation-" + std::to_string(k);
   }
   obtain_traces(jobs, a);
@@ -265,6 +284,7 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"lanes_replayed", sim.lanes_replayed()},
                            {"replay_cpu_s", sim.replay_cpu_s()},
                            {"realisations", a.realisations},
+                           {"realisation_step_scale", a.step_scale},
                            {"realisations_reused", realisations_reused},
                            {"member_replays", a.member_replays},
                            {"realisation_replay_cpu_s", member_cpu_s},
@@ -311,6 +331,11 @@ void setup_diagnose_command(CLI::App& root) {
                   "with --realisations: fits repeated per candidate with its own move to the "
                   "beds' mean, replayed on every bed at its estimate (0: the baseline's move; "
                   "docs/diagnose.md)")
+      ->capture_default_str();
+  cmd->add_option("--realisation-step-scale", args->step_scale,
+                  "with --realisations: every second member runs at this multiple of the "
+                  "scenario's timestep, so that the beds' spread holds the discretisation's "
+                  "share too (1: off; docs/diagnose.md)")
       ->capture_default_str();
   cmd->add_option("--export-lanes", args->export_lanes,
                   "write every heat lane of an icedrill simulate run.h5 as a recording-format "

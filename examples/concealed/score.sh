@@ -9,9 +9,11 @@
 # reads truth/cases.json. The diagnosis simulates the baseline on REALISATIONS other bed seeds
 # too (default 10; their mechanical runs are stored beside the baseline's as
 # baseline.trace.realisation-K and shared as well), so that the packing randomness is part of
-# its noise model (docs/diagnose.md, "Bed realisation"); REALISATIONS=0 scores without.
+# its noise model (docs/diagnose.md, "Bed realisation"); REALISATIONS=0 scores without. Every
+# second member runs at STEP_SCALE times the baseline's timestep (default 0.75, since version 7;
+# 1 as before), so that the members' spread holds the discretisation's share of the model error.
 # Environment: ICEDRILL (binary), OUT (work folder), THREADS (for the mechanical runs), CASES (a
-# subset, e.g. "case01 case07"), REALISATIONS, SCORE_ONLY=1.
+# subset, e.g. "case01 case07"), REALISATIONS, STEP_SCALE, SCORE_ONLY=1.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -19,6 +21,7 @@ icedrill="${ICEDRILL:-$root/build/bin/icedrill}"
 out="${OUT:-${TMPDIR:-/tmp}/icedrill-concealed}"
 threads="${THREADS:-1}"
 realisations="${REALISATIONS:-10}"
+step_scale="${STEP_SCALE:-0.75}"
 mkdir -p "$out"
 
 cases="${CASES:-$(cd "$here/cases" && ls *.csv | sed 's/\.csv$//')}"
@@ -28,6 +31,7 @@ for c in $cases; do
   start=$(date +%s%N)
   if ! "$icedrill" diagnose --recording "$here/cases/$c.csv" --scenario "$here/baseline.json" \
       --run "$out/baseline.trace" --realisations "$realisations" --threads "$threads" \
+      --realisation-step-scale "$step_scale" \
       -o "$out/$c" --json \
       > "$out/$c.json" 2> "$out/$c.err"; then
     echo "$c: icedrill diagnose failed: $(tail -1 "$out/$c.err")" >&2

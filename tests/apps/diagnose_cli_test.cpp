@@ -87,6 +87,8 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
   expect_bad_input(setup("diag-real", series(0.0)), "--realisations 1", "--realisations 1");
   expect_bad_input(setup("diag-real-neg", series(0.0)), "--realisations -2", "--realisations -2");
   expect_bad_input(setup("diag-replays", series(0.0)), "--member-replays 6", "--member-replays 6");
+  expect_bad_input(setup("diag-step", series(0.0)), "--realisation-step-scale",
+                   "--realisation-step-scale 1.5");
 }
 
 // A tiny drilling run (≈ 100 spheres, 0.02 s) diagnosed with a bed-realisation ensemble of two
@@ -138,6 +140,42 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   EXPECT_EQ(serial["engine"]["realisations_reused"].get<int>(), 0);
   EXPECT_EQ(serial["bed_realisations"], first["bed_realisations"]);
   EXPECT_EQ(serial["baseline"], first["baseline"]);
+}
+
+TEST(DiagnoseCli, EverySecondMemberRunsAtTheScaledStep) {
+  const auto dir = temp_dir("diag-step-scale");
+  icedrill::core::Json doc = icedrill::testing::tiny_drilling_doc((dir / "cache").string());
+  doc["heat"] =
+      icedrill::core::Json::parse(R"({"thermal_dt_s": 0.0005, "probe_interval_s": 0.0005})");
+  doc["output"] =
+      icedrill::core::Json::parse(R"({"series_interval_s": 0.001, "snapshot_interval_s": 0})");
+  write(dir / "tiny.json", doc.dump());
+  std::string rec = "time_s,bit_c\n";
+  for (int i = 1; i <= 40; ++i)
+    rec += std::to_string(0.0005 * i) + "," + std::to_string(19.0 - 0.01 * (i % 3)) + "\n";
+  write(dir / "rec.csv", rec);
+  auto diagnose = [&](const std::string& out, const std::string& scale) {
+    return run_cli("diagnose --recording '" + (dir / "rec.csv").string() + "' --scenario '" +
+                   (dir / "tiny.json").string() + "' --run '" + (dir / "tiny.trace").string() +
+                   "' --realisations 2 --candidates convection --member-replays 0 " +
+                   "--realisation-step-scale " + scale + " -o '" + (dir / out).string() +
+                   "' --json");
+  };
+  const auto scaled = diagnose("half", "0.5");
+  ASSERT_EQ(scaled.exit_code, 0) << scaled.err;
+  const auto j = icedrill::core::parse_json(scaled.out);
+  EXPECT_EQ(j["engine"]["realisation_step_scale"].get<double>(), 0.5);
+  EXPECT_EQ(j["bed_realisations"]["members"].get<int>(), 3);
+  // Member 2's stored run has other mechanics than the unscaled member 2 (its timestep), so a
+  // diagnosis without the scale refuses it; member 1 and the baseline are the unscaled ones.
+  const auto plain = diagnose("plain", "1");
+  EXPECT_EQ(plain.exit_code, 2);
+  EXPECT_NE(plain.err.find("tiny.trace.realisation-2"), std::string::npos) << plain.err;
+  EXPECT_NE(plain.err.find("another scenario's mechanics"), std::string::npos) << plain.err;
+  std::filesystem::remove(dir / "tiny.trace.realisation-2");
+  const auto remade = diagnose("plain2", "1");
+  ASSERT_EQ(remade.exit_code, 0) << remade.err;
+  EXPECT_EQ(icedrill::core::parse_json(remade.out)["engine"]["realisations_reused"].get<int>(), 1);
 }
 
 TEST(DiagnoseCli, HelpHasExamples) {
