@@ -91,11 +91,9 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
                    "--realisation-step-scale 1.5");
 }
 
-// A tiny drilling run (≈ 100 spheres, 0.02 s) diagnosed with a bed-realisation ensemble of two
-// other seeds: the runs are stored beside --run and reused, and running them on two workers
-// gives the same diagnosis as running them one after the other.
-TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
-  const auto dir = temp_dir("diag-real-engine");
+// dir/tiny.json (a tiny drilling run, ≈ 100 spheres, 0.02 s, with heat) and dir/rec.csv (a
+// 0.02-s recording of its bit, flat with a little ripple).
+void write_tiny_case(const std::filesystem::path& dir) {
   const std::string cache = (dir / "cache").string();
   icedrill::core::Json doc = icedrill::testing::tiny_drilling_doc(cache);
   doc["heat"] =
@@ -107,6 +105,14 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   for (int i = 1; i <= 40; ++i)
     rec += std::to_string(0.0005 * i) + "," + std::to_string(19.0 - 0.01 * (i % 3)) + "\n";
   write(dir / "rec.csv", rec);
+}
+
+// A tiny drilling run (≈ 100 spheres, 0.02 s) diagnosed with a bed-realisation ensemble of two
+// other seeds: the runs are stored beside --run and reused, and running them on two workers
+// gives the same diagnosis as running them one after the other.
+TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
+  const auto dir = temp_dir("diag-real-engine");
+  write_tiny_case(dir);
   auto diagnose = [&](const std::string& out, int threads) {
     const auto r =
         run_cli("diagnose --recording '" + (dir / "rec.csv").string() + "' --scenario '" +
@@ -144,16 +150,7 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
 
 TEST(DiagnoseCli, EverySecondMemberRunsAtTheScaledStep) {
   const auto dir = temp_dir("diag-step-scale");
-  icedrill::core::Json doc = icedrill::testing::tiny_drilling_doc((dir / "cache").string());
-  doc["heat"] =
-      icedrill::core::Json::parse(R"({"thermal_dt_s": 0.0005, "probe_interval_s": 0.0005})");
-  doc["output"] =
-      icedrill::core::Json::parse(R"({"series_interval_s": 0.001, "snapshot_interval_s": 0})");
-  write(dir / "tiny.json", doc.dump());
-  std::string rec = "time_s,bit_c\n";
-  for (int i = 1; i <= 40; ++i)
-    rec += std::to_string(0.0005 * i) + "," + std::to_string(19.0 - 0.01 * (i % 3)) + "\n";
-  write(dir / "rec.csv", rec);
+  write_tiny_case(dir);
   auto diagnose = [&](const std::string& out, const std::string& scale) {
     return run_cli("diagnose --recording '" + (dir / "rec.csv").string() + "' --scenario '" +
                    (dir / "tiny.json").string() + "' --run '" + (dir / "tiny.trace").string() +
