@@ -14,8 +14,8 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 18 and 19 (version 7; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
-12 and 13; version 5: 14 and 15; version 6: 16 and 17), run b with
+from bed seeds 26 and 27 (version 8; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
+12 and 13; version 5: 14 and 15; version 6: 16 and 17; version 7: 18 and 19), run b with
 timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
 diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
 """
@@ -41,10 +41,13 @@ BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial
 # again, made by the engine after two corrections (the drill's start clear of every sphere,
 # and the drill contacts' heat booked at the full-step velocities of the whole kick); version 7
 # (session 13) again, after the bed-realisation members were given a finer timestep on every
-# second member (--realisation-step-scale) while reading version 6's diagnoses.
+# second member (--realisation-step-scale) while reading version 6's diagnoses; version 8
+# (session 13) again, after baseline.json (and so every truth) was given drill.start_trim 10
+# while reading version 7's diagnoses (seeds 20-25 were settled for a look at start heights
+# only, and are not used).
 RUNS = {
-    "a": {"bed.seed": 18},
-    "b": {"bed.seed": 19, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 26},
+    "b": {"bed.seed": 27, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -192,9 +195,10 @@ SENSORS = ["bit", "element_6"]
 # Two noise seeds per (effect, magnitude): one per run. Each version's seeds are new (version 1:
 # 11, 21, nulls 101-105, 201-205; version 2: 12, 22, nulls 111-115, 211-215; version 3: 13,
 # 23, nulls 121-125, 221-225; version 4: 14, 24, nulls 131-135, 231-235; version 5: 15, 25,
-# nulls 141-145, 241-245; version 6: 16, 26, nulls 151-155, 251-255).
-NOISE_SEEDS = {"a": [17], "b": [27]}
-NULL_SEEDS = {"a": [161, 162, 163, 164, 165], "b": [261, 262, 263, 264, 265]}
+# nulls 141-145, 241-245; version 6: 16, 26, nulls 151-155, 251-255; version 7: 17, 27, nulls
+# 161-165, 261-265).
+NOISE_SEEDS = {"a": [18], "b": [28]}
+NULL_SEEDS = {"a": [171, 172, 173, 174, 175], "b": [271, 272, 273, 274, 275]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
