@@ -22,10 +22,10 @@
 #include "icedrill/diagnose/locate.h"
 #include "icedrill/diagnose/recording.h"
 #include "icedrill/diagnose/report.h"
-#include "icedrill/engine/scenario.h"
 #include "icedrill/diagnose/run_file_series.h"
 #include "icedrill/diagnose/scenario_view.h"
 #include "icedrill/diagnose/series.h"
+#include "icedrill/engine/scenario.h"
 
 namespace icedrill::apps {
 namespace {

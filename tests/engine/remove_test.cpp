@@ -103,8 +103,7 @@ TEST(Remove, ARemovedSphereTakesItsContactsWithIt) {
   Particles two;
   two.add(0.0, 0.0, kR, kR, 3000.0);
   two.add(0.0, 0.0, 3.0 * kR, kR, 3000.0);
-  Dem dem(two, kSoil, kSoil, DampingModel::kCalibrated, settings(), floor_only(),
-          DrillSettings{});
+  Dem dem(two, kSoil, kSoil, DampingModel::kCalibrated, settings(), floor_only(), DrillSettings{});
   dem.run(20000);
   ASSERT_NEAR(dem.particles().vz[0] + dem.particles().vz[1], 0.0, 1e-4);  // at rest
   std::vector<std::uint8_t> drop(2, 0);

@@ -8,7 +8,8 @@ namespace {
 template <class T>
 void apply(std::vector<T>& v, std::span<const std::int32_t> new_to_old, std::vector<T>& tmp) {
   tmp.resize(new_to_old.size());
-  for (std::size_t k = 0; k < new_to_old.size(); ++k) tmp[k] = v[static_cast<std::size_t>(new_to_old[k])];
+  for (std::size_t k = 0; k < new_to_old.size(); ++k)
+    tmp[k] = v[static_cast<std::size_t>(new_to_old[k])];
   v.swap(tmp);
 }
 }  // namespace

@@ -373,16 +373,16 @@ std::size_t Dem::remove(std::span<const std::uint8_t> drop) {
   // are then put back bit for bit.
   const auto nb = nb_shear_, wall = wall_shear_, floor = floor_shear_, mesh = mesh_shear_;
   const auto tri = mesh_tri_;
-  const Particles moving = p_;
+  const std::array velocity{&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz};
+  std::array<std::vector<double>, 6> saved;
+  for (std::size_t d = 0; d < 6; ++d) saved[d] = *velocity[d];
   const double dt = s_.dt;
   for (std::size_t i = 0; i < na_; ++i)
     if (!p_.frozen[i]) half_kick(p_, i, -0.5 * dt, s_.gravity);
   s_.dt = 0.0;
   compute_forces();
   s_.dt = dt;
-  for (auto [v, v0] : {std::pair{&p_.vx, &moving.vx}, {&p_.vy, &moving.vy}, {&p_.vz, &moving.vz},
-                       {&p_.wx, &moving.wx}, {&p_.wy, &moving.wy}, {&p_.wz, &moving.wz}})
-    *v = *v0;
+  for (std::size_t d = 0; d < 6; ++d) *velocity[d] = std::move(saved[d]);
   nb_shear_ = nb;
   wall_shear_ = wall;
   floor_shear_ = floor;

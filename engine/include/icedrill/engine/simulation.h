@@ -49,8 +49,8 @@ struct RunSummary {
   std::int64_t rebuilds = 0;        // neighbour-list rebuilds during this invocation's steps
   bool bed_from_cache = false;
   double bed_top = 0.0;
-  double bed_surface = 0.0;      // mean of the top 2 % of particle tops [m]
-  std::size_t bed_trimmed = 0;   // spheres removed by drill.start_trim
+  double bed_surface = 0.0;     // mean of the top 2 % of particle tops [m]
+  std::size_t bed_trimmed = 0;  // spheres removed by drill.start_trim
   std::size_t frozen = 0;
   std::size_t thawed = 0;  // frozen particles freed as the bit came near (bed.freeze.follow_drill)
   bool heat = false;
