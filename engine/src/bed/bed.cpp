@@ -202,20 +202,29 @@ Dem make_dem(const Scenario& sc, const std::string& state, int threads, DrillSet
   return dem;
 }
 
+namespace {
+// Particle i reaches into the cylinder of radius `footprint` about the z axis.
+bool reaches_footprint(const Particles& p, std::size_t i, double footprint) {
+  return std::hypot(p.x[i], p.y[i]) < footprint + p.radius[i];
+}
+double top_of(const Particles& p, std::size_t i) {
+  return p.z[i] + p.radius[i];
+}
+}  // namespace
+
 double drill_start_top(const Particles& p, double footprint) {
   double top = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (std::hypot(p.x[i], p.y[i]) < footprint + p.radius[i])
-      top = std::max(top, p.z[i] + p.radius[i]);
+    if (reaches_footprint(p, i, footprint)) top = std::max(top, top_of(p, i));
   return top;
 }
 
 std::vector<std::uint8_t> drill_start_strays(const Particles& p, double footprint, int count) {
   std::vector<std::size_t> reach;
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (std::hypot(p.x[i], p.y[i]) < footprint + p.radius[i]) reach.push_back(i);
+    if (reaches_footprint(p, i, footprint)) reach.push_back(i);
   const std::size_t k = std::min(reach.size(), static_cast<std::size_t>(std::max(count, 0)));
-  auto top = [&](std::size_t i) { return p.z[i] + p.radius[i]; };
+  auto top = [&](std::size_t i) { return top_of(p, i); };
   std::partial_sort(reach.begin(), reach.begin() + static_cast<std::ptrdiff_t>(k), reach.end(),
                     [&](std::size_t a, std::size_t b) { return top(a) > top(b); });
   std::vector<std::uint8_t> drop(p.size(), 0);
@@ -232,16 +241,14 @@ namespace {
 void measure_top(const Particles& p, double footprint, PreparedBed& out) {
   std::vector<double> tops;
   out.top_z = drill_start_top(p, footprint);
-  for (std::size_t i = 0; i < p.size(); ++i) tops.push_back(p.z[i] + p.radius[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) tops.push_back(top_of(p, i));
   std::sort(tops.begin(), tops.end());
   const std::size_t k0 = tops.size() - std::max<std::size_t>(1, tops.size() / 50);
   double s = 0.0;
   for (std::size_t k = k0; k < tops.size(); ++k) s += tops[k];
   out.surface_z = s / static_cast<double>(tops.size() - k0);
 }
-}  // namespace
 
-namespace {
 // drill.start_trim: the settled bed (as cached) less its highest spheres in the footprint.
 void trim_strays(const Scenario& sc, PreparedBed& bed) {
   if (sc.drill.start_trim <= 0) return;
