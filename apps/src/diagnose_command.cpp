@@ -36,6 +36,8 @@ struct DiagnoseArgs {
   int window = 10;
   int realisations = 0;
   bool no_timing = false;
+  bool no_bed_null = false;
+  bool linear_timing = false;
   int member_replays = 2;
   double step_scale = 1.0;
   bool json = false;
@@ -268,6 +270,8 @@ void run_diagnose(const DiagnoseArgs& a) {
   AttributionOptions options;
   options.realisation_timing = !a.no_timing;
   options.member_replays = a.member_replays;
+  options.bed_null = !a.no_bed_null;
+  options.linear_timing = a.linear_timing;
   std::vector<Simulator*> members;
   for (const auto& m : member_sims) members.push_back(m.get());
   const Attribution att = attribute(rec, sim, candidates, options, members);
@@ -287,6 +291,8 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"realisation_step_scale", a.step_scale},
                            {"realisations_reused", realisations_reused},
                            {"member_replays", a.member_replays},
+                           {"bed_null", !a.no_bed_null},
+                           {"linear_timing", a.linear_timing},
                            {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
@@ -327,6 +333,12 @@ void setup_diagnose_command(CLI::App& root) {
   cmd->add_flag("--no-timing", args->no_timing,
                 "with --realisations: leave out the contact-timing term (a bed's delay as its "
                 "own random effect; docs/diagnose.md)");
+  cmd->add_flag("--linear-timing", args->linear_timing,
+                "with --realisations: a bed's delay to first order (-delay x slope) instead of "
+                "the exact shift of the prediction (docs/diagnose.md)");
+  cmd->add_flag("--no-bed-null", args->no_bed_null,
+                "with --realisations: name the winner on delta BIC > 10 alone, without checking "
+                "it against what each bed alone gives it (the bed null; docs/diagnose.md)");
   cmd->add_option("--member-replays", args->member_replays,
                   "with --realisations: fits repeated per candidate with its own move to the "
                   "beds' mean, replayed on every bed at its estimate (0: the baseline's move; "

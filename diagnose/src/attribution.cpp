@@ -60,9 +60,64 @@ std::vector<double> time_derivative(const std::vector<double>& x, const std::vec
   return d;
 }
 
+// x delayed by `delay` s on its times t: the value at t_i − delay, linear between samples and
+// continued with the first and last slopes beyond the ends (as the first-order delay does: a
+// curve that already moves at the start, e.g. under a convective loss, keeps moving).
+std::vector<double> delayed_on(const std::vector<double>& x, const std::vector<double>& t,
+                               double delay) {
+  const std::size_t n = x.size();
+  std::vector<double> out(n);
+  if (n < 2) return x;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double at = t[i] - delay;
+    std::size_t hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
+    hi = std::min(std::max<std::size_t>(hi, 1), n - 1);
+    const std::size_t lo = hi - 1;
+    const double w = (at - t[lo]) / (t[hi] - t[lo]);
+    out[i] = x[lo] + w * (x[hi] - x[lo]);
+  }
+  return out;
+}
+
 // A floor on σ² keeps a noiseless synthetic fit finite (1e-12 K² is far below any
 // thermocouple's resolution).
 constexpr double kVarianceFloor = 1e-12;
+// Steps per 4 timing sd of the exact delay's start scan (docs/diagnose.md, "Bed realisation").
+constexpr int kTimingScan = 16;
+
+// The minimum of a 1-D criterion f(b) over b ∈ [−4, 4] (a delay in timing sd): a scan in
+// steps of 4/kTimingScan (plus `also`, the previous optimum), then Brent's method between the
+// best point's neighbours (GSL).
+double minimise_delay(const std::function<double(double)>& f, double also) {
+  const double h = 4.0 / kTimingScan;
+  double best = also, best_f = f(also);
+  for (int k = -kTimingScan; k <= kTimingScan; ++k) {
+    const double b = h * k;
+    const double v = f(b);
+    if (v < best_f) {
+      best_f = v;
+      best = b;
+    }
+  }
+  const double lo = std::max(-4.0, best - h), hi = std::min(4.0, best + h);
+  const double f_lo = f(lo), f_hi = f(hi);
+  if (!(best_f < f_lo && best_f < f_hi)) return f_lo < best_f ? lo : (f_hi < best_f ? hi : best);
+  gsl_function F;
+  F.function = [](double x, void* self) {
+    return (*static_cast<const std::function<double(double)>*>(self))(x);
+  };
+  F.params = const_cast<std::function<double(double)>*>(&f);
+  gsl_min_fminimizer* s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+  gsl_min_fminimizer_set_with_values(s, &F, best, best_f, lo, f_lo, hi, f_hi);
+  for (int it = 0; it < 40; ++it) {
+    if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
+    const double a = gsl_min_fminimizer_x_lower(s), b = gsl_min_fminimizer_x_upper(s);
+    if (gsl_min_test_interval(a, b, 1e-4, 0.0) == GSL_SUCCESS) break;
+  }
+  const double x = gsl_min_fminimizer_x_minimum(s);
+  gsl_min_fminimizer_free(s);
+  return x;
+}
 
 // −2 log L of a prediction: per sensor, residual e = y − p on rows [0, rows), prewhitened
 // with that sensor's fixed AR coefficients; the offset (a constant in e) becomes the mean of
@@ -88,6 +143,14 @@ struct Objective {
   // prediction moved to the ensemble mean; 0 without an ensemble. `times` are the recording's.
   double timing_sd_s = 0.0;
   const std::vector<double>* times = nullptr;
+  // The delay to first order (−δ dp/dt) instead of the exact shift; the members' delays alike.
+  bool linear_timing = false;
+
+  static std::vector<double> moved(const std::vector<double>& p, const std::vector<double>& sh) {
+    std::vector<double> q(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) q[i] = p[i] + sh[i];
+    return q;
+  }
 
   FitStats evaluate(const Prediction& pred) const {
     if (!shapes.empty()) return evaluate_with_realisations(pred);
@@ -200,7 +263,8 @@ struct Objective {
       for (long j = 0; j < long(shapes.size()); ++j)
         x.col(d + j) = white(shapes[std::size_t(j)].at(sensor.name));
       if (nb > long(shapes.size()))
-        x.col(d + nb - 1) = white(timing_shape(p, shift.at(sensor.name), rows));
+        x.col(d + nb - 1) = white(timing_shape(moved(p, shift.at(sensor.name)),
+                                               linear_timing ? 0.0 : st.timing_shift_s, rows));
       for (long k = 0; k < m; ++k) zs.col(k) = white(dev[std::size_t(k)].at(sensor.name));
       normal += x.transpose() * x / s2;
       rhs += x.transpose() * zs / s2;
@@ -235,22 +299,27 @@ struct Objective {
     return prewhiten(x, noise.at(sensor).phi);
   }
 
-  // With the ensemble: e = y − p − shift − Σ_j β_j s_j − c per sensor, whitened; the offsets
-  // c are profiled out (projected), σ² per sensor profiled, and the random effects β (shared by
-  // all sensors: one realisation moves every sensor) are the penalised least-squares solution
-  // of Σ_s |a_s − B_s β|²/σ_s² + |β|², alternated with σ². −2 log L adds |β|² and
-  // ln det(I + Σ_s B_sᵀB_s/σ_s²), which makes it the marginal likelihood with β integrated out
-  // (exact for the final σ²).
+  // With the ensemble: e = y − q_δ − Σ_j β_j s_j − c per sensor, whitened, where q = p + shift
+  // is the prediction moved to the ensemble mean and q_δ(t) = q(t − δ) the same delayed by the
+  // contact timing δ = b·timing_sd_s (exact shift by interpolation; to first order in δ with
+  // `linear_timing`). The offsets c are profiled out (projected), σ² per sensor profiled, and
+  // the random effects (β, b) (shared by all sensors: one realisation moves every sensor) are
+  // the penalised least-squares solution of Σ_s |a_s − B_s β − g_s Δ|²/σ_s² + |β|² + (b₀ + Δ)²,
+  // g the timing column −timing_sd_s dq_δ/dt at the current delay, alternated with σ²; the
+  // delay is then moved by Δ and the solve repeated (Gauss–Newton) until it settles. −2 log L
+  // adds |β|² + b² and ln det(I + Σ_s [B_s g_s]ᵀ[B_s g_s]/σ_s²), the marginal likelihood with
+  // the effects integrated out (exact in β for the final σ², Laplace in b).
   FitStats evaluate_with_realisations(const Prediction& pred) const {
     FitStats st;
     const std::size_t members = shapes.size();
-    const std::size_t m = members + (timing_sd_s > 0.0 ? 1 : 0);
+    const bool timing = timing_sd_s > 0.0;
+    const std::size_t m = members + (timing ? 1 : 0);
     struct Part {
       std::string name;
-      std::vector<double> raw, e;  // y − p, and y − p − shift
-      std::vector<double> a, z1;   // whitened e with the offset projected out; whitened 1
-      std::vector<double> ze;      // whitened e
-      Eigen::MatrixXd b, zb;       // whitened shapes, projected and not
+      std::vector<double> raw, moved;  // y − p, and q = p + shift on every sample
+      std::vector<double> a, z1;       // whitened e with the offset projected out; whitened 1
+      std::vector<double> ze;          // whitened e
+      Eigen::MatrixXd b, zb;           // whitened shapes (and timing column), projected and not
       double log_det = 0.0, s2 = 1.0;
     };
     std::vector<Part> parts;
@@ -260,61 +329,113 @@ struct Objective {
       const auto& p = pred.at(sensor.name);
       const auto& sh = shift.at(sensor.name);
       pt.raw.resize(rows);
-      pt.e.resize(rows);
-      for (std::size_t i = 0; i < rows; ++i) {
-        pt.raw[i] = sensor.values_c[i] - p[i];
-        pt.e[i] = pt.raw[i] - sh[i];
-      }
+      for (std::size_t i = 0; i < rows; ++i) pt.raw[i] = sensor.values_c[i] - p[i];
+      pt.moved.resize(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) pt.moved[i] = p[i] + sh[i];
       double ld = 0.0;
-      pt.ze = whiten(sensor.name, pt.e, pt.log_det);
       pt.z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
-      const std::size_t nz = pt.ze.size();
-      auto project = [&](std::vector<double> x) { return project_constant(std::move(x), pt.z1); };
-      pt.a = project(pt.ze);
+      const std::size_t nz = pt.z1.size();
       pt.b.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
       pt.zb.resize(static_cast<Eigen::Index>(nz), static_cast<Eigen::Index>(m));
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::vector<double> col =
-            j < members ? std::vector<double>(shapes[j].at(sensor.name).begin(),
-                                              shapes[j].at(sensor.name).begin() + long(rows))
-                        : timing_shape(p, sh, rows);
-        const std::vector<double> zc = whiten(sensor.name, col, ld);
-        const std::vector<double> pc = project(zc);
+      for (std::size_t j = 0; j < members; ++j) {
+        const auto& sj = shapes[j].at(sensor.name);
+        const std::vector<double> zc =
+            whiten(sensor.name, std::vector<double>(sj.begin(), sj.begin() + long(rows)), ld);
+        const std::vector<double> pc = project_constant(zc, pt.z1);
         for (std::size_t i = 0; i < nz; ++i) {
           pt.zb(long(i), long(j)) = zc[i];
           pt.b(long(i), long(j)) = pc[i];
         }
       }
-      double ss = 0.0;
-      for (double v : pt.a) ss += v * v;
-      pt.s2 = std::max(ss / static_cast<double>(nz), kVarianceFloor);
       parts.push_back(std::move(pt));
     }
-    Eigen::VectorXd beta = Eigen::VectorXd::Zero(long(m));
-    Eigen::MatrixXd A;
-    for (int it = 0; it < 50; ++it) {
-      A = Eigen::MatrixXd::Identity(long(m), long(m));
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(long(m));
-      for (const auto& pt : parts) {
-        const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
-        A += pt.b.transpose() * pt.b / pt.s2;
-        g += pt.b.transpose() * a / pt.s2;
-      }
-      const Eigen::VectorXd next = A.ldlt().solve(g);
-      double change = (next - beta).norm();
-      beta = next;
+    // The residual and the timing column at the delay b0 (in timing sd): e = y − q_δ (first
+    // order: y − q + δ q'), g = −timing_sd_s q_δ'.
+    auto at_delay = [&](double b0, bool column = true) {
+      const double delay = b0 * timing_sd_s;
       for (auto& pt : parts) {
-        const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
-        const double s2 =
-            std::max((a - pt.b * beta).squaredNorm() / double(pt.a.size()), kVarianceFloor);
-        change += std::abs(s2 - pt.s2) / pt.s2;
-        pt.s2 = s2;
+        const std::vector<double> qd = delayed_moved(pt.moved, delay);
+        std::vector<double> e(rows);
+        for (std::size_t i = 0; i < rows; ++i) e[i] = pt.raw[i] + pred.at(pt.name)[i] - qd[i];
+        pt.ze = whiten(pt.name, e, pt.log_det);
+        pt.a = project_constant(pt.ze, pt.z1);
+        if (timing && column) {
+          const std::vector<double> col = timing_shape(pt.moved, linear_timing ? 0.0 : delay, rows);
+          double ld = 0.0;
+          const std::vector<double> zc = whiten(pt.name, col, ld);
+          const std::vector<double> pc = project_constant(zc, pt.z1);
+          for (std::size_t i = 0; i < zc.size(); ++i) {
+            pt.zb(long(i), long(members)) = zc[i];
+            pt.b(long(i), long(members)) = pc[i];
+          }
+        }
       }
-      if (change < 1e-10) break;
+    };
+    // Penalised least squares for (β, Δ) at the current delay b0, alternated with σ².
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(long(m));
+    auto solve = [&](double b0) {
+      for (int it = 0; it < 50; ++it) {
+        Eigen::MatrixXd A = Eigen::MatrixXd::Identity(long(m), long(m));
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(long(m));
+        for (const auto& pt : parts) {
+          const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
+          A += pt.b.transpose() * pt.b / pt.s2;
+          g += pt.b.transpose() * a / pt.s2;
+        }
+        if (timing) g[long(members)] -= b0;  // the prior is on b0 + Δ
+        const Eigen::VectorXd next = A.ldlt().solve(g);
+        double change = (next - x).norm();
+        x = next;
+        for (auto& pt : parts) {
+          const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
+          const double s2 =
+              std::max((a - pt.b * x).squaredNorm() / double(pt.a.size()), kVarianceFloor);
+          change += std::abs(s2 - pt.s2) / pt.s2;
+          pt.s2 = s2;
+        }
+        if (change < 1e-10) break;
+      }
+    };
+    double b0 = 0.0;
+    at_delay(b0);
+    for (auto& pt : parts) {  // σ² of the residual with no effects to start
+      double ss = 0.0;
+      for (double v : pt.a) ss += v * v;
+      pt.s2 = std::max(ss / static_cast<double>(pt.a.size()), kVarianceFloor);
     }
+    solve(b0);
+    if (timing && !linear_timing) {
+      // With sharp features in the prediction (a contact's onset), the exact shift's criterion
+      // has local minima: the profile over b (the penalised sum of squares at fixed σ², the
+      // members' effects solved, no timing column) is scanned over ±4 timing sd and refined
+      // by Brent's method between the best scan point's neighbours; σ² is then solved at that
+      // delay and the profile minimised once more with it.
+      auto profile = [&](double b) {
+        at_delay(b, false);
+        Eigen::MatrixXd A = Eigen::MatrixXd::Identity(long(members), long(members));
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(long(members));
+        double j = b * b;
+        for (const auto& pt : parts) {
+          const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
+          const auto bm = pt.b.leftCols(long(members));
+          A += bm.transpose() * bm / pt.s2;
+          g += bm.transpose() * a / pt.s2;
+          j += a.squaredNorm() / pt.s2;
+        }
+        return members > 0 ? j - g.dot(A.ldlt().solve(g)) : j;
+      };
+      for (int round = 0; round < 2; ++round) {
+        b0 = minimise_delay(profile, round == 0 ? 0.0 : b0);
+        at_delay(b0);
+        x.setZero();
+        solve(b0);
+      }
+    }
+    Eigen::VectorXd beta = x;
+    if (timing) beta[long(members)] += b0;  // the effects: β and the delay b in timing sd
     double log_det_a = 0.0;
     {
-      A = Eigen::MatrixXd::Identity(long(m), long(m));
+      Eigen::MatrixXd A = Eigen::MatrixXd::Identity(long(m), long(m));
       for (const auto& pt : parts) A += pt.b.transpose() * pt.b / pt.s2;
       const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
       const Eigen::VectorXd d = ldlt.vectorD();
@@ -322,29 +443,33 @@ struct Objective {
     }
     st.minus2loglik = beta.squaredNorm() + log_det_a;
     st.realisation_effects.assign(beta.data(), beta.data() + beta.size());
+    const double delay = timing ? beta[long(members)] * timing_sd_s : 0.0;
+    st.timing_shift_s = delay;
     for (const auto& pt : parts) {
       const Eigen::Map<const Eigen::VectorXd> a(pt.a.data(), long(pt.a.size()));
-      const Eigen::VectorXd u = a - pt.b * beta;
+      const Eigen::VectorXd u = a - pt.b * x;
       const double n = static_cast<double>(u.size());
       st.minus2loglik += pt.log_det + n * (std::log(2.0 * M_PI * pt.s2) + 1.0);
       st.innovations += std::size_t(u.size());
       st.parameters += 2;  // offset and σ
-      // The offset of the full model, and the realisation term on every recording sample.
+      // The offset of the full model, and the realisation term on every recording sample:
+      // q_δ − p plus the members' part (first order: q − p − δ q').
       const Eigen::Map<const Eigen::VectorXd> ze(pt.ze.data(), long(pt.ze.size()));
       const Eigen::Map<const Eigen::VectorXd> z1(pt.z1.data(), long(pt.z1.size()));
       const double z11 = z1.squaredNorm();
-      const double offset = z11 > 0.0 ? z1.dot(ze - pt.zb * beta) / z11 : 0.0;
+      const double offset = z11 > 0.0 ? z1.dot(ze - pt.zb * x) / z11 : 0.0;
       st.offset_c[pt.name] = offset;
-      const auto& sh = shift.at(pt.name);
-      std::vector<double> real(sh);
+      const auto& p = pred.at(pt.name);
+      std::vector<double> real = delayed_moved(pt.moved, linear_timing ? 0.0 : b0 * timing_sd_s);
+      for (std::size_t i = 0; i < real.size(); ++i) real[i] -= p[i];
       for (std::size_t j = 0; j < members; ++j) {
         const auto& col = shapes[j].at(pt.name);
-        for (std::size_t i = 0; i < real.size(); ++i) real[i] += beta[long(j)] * col[i];
+        for (std::size_t i = 0; i < real.size(); ++i) real[i] += x[long(j)] * col[i];
       }
-      if (m > members) {
-        const std::vector<double> col = timing_shape(pred.at(pt.name), sh, real.size());
-        for (std::size_t i = 0; i < real.size(); ++i) real[i] += beta[long(members)] * col[i];
-        st.timing_shift_s = beta[long(members)] * timing_sd_s;
+      if (timing) {
+        const std::vector<double> col =
+            timing_shape(pt.moved, linear_timing ? 0.0 : b0 * timing_sd_s, real.size());
+        for (std::size_t i = 0; i < real.size(); ++i) real[i] += x[long(members)] * col[i];
       }
       double sq = 0.0;
       for (std::size_t i = 0; i < rows; ++i) {
@@ -366,13 +491,16 @@ struct Objective {
     return st;
   }
 
-  // −timing_sd_s · d(p + shift)/dt on the first `count` samples: the change that a delay of one
-  // timing sd makes to the moved prediction.
-  std::vector<double> timing_shape(const std::vector<double>& p, const std::vector<double>& sh,
+  // The moved prediction q delayed by `delay` s on the recording's times (every sample).
+  std::vector<double> delayed_moved(const std::vector<double>& q, double delay) const {
+    return delay == 0.0 ? q : delayed_on(q, *times, delay);
+  }
+
+  // −timing_sd_s · dq_δ/dt on the first `count` samples, q_δ the moved prediction q delayed by
+  // `delay`: the change that one more timing sd of delay makes there.
+  std::vector<double> timing_shape(const std::vector<double>& q, double delay,
                                    std::size_t count) const {
-    std::vector<double> moved(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) moved[i] = p[i] + sh[i];
-    std::vector<double> col = time_derivative(moved, *times);
+    std::vector<double> col = time_derivative(delayed_moved(q, delay), *times);
     col.resize(count);
     for (double& v : col) v *= -timing_sd_s;
     return col;
@@ -682,6 +810,7 @@ Objective member_ensemble(const Recording& rec, Simulator& sim,
   Objective ens;
   ens.rec = obj.rec;
   ens.rows = obj.rows;
+  ens.linear_timing = obj.linear_timing;
   std::vector<double> delays;
   set_realisations(ens, p, others, *obj.times, obj.timing_sd_s > 0.0, delays);
   return ens;
@@ -822,34 +951,105 @@ double model_rmse(const CandidateFit& f, const std::string& sensor) {
 }
 
 // Each member's delay δ_k against the ensemble mean r̄: the least-squares fit of its deviation
-// d_k ≈ c_k,s − δ_k r̄'_s over all sensors (an offset per sensor, one delay per member). The
-// fitted delay part is taken out of the deviation in place; returns the delays.
+// d_k ≈ c_k,s − δ_k r̄'_s over all sensors (an offset per sensor, one delay per member); unless
+// `linear`, refined by Gauss–Newton to the exact shift, d_k + r̄ ≈ c_k,s + r̄(t − δ_k). The
+// fitted delay part is taken out of the deviation in place (its mean per sensor left in, as the
+// offset is the shapes'); returns the delays.
 std::vector<double> split_delays(std::vector<Prediction>& deviations, const Prediction& mean,
-                                 const std::vector<double>& times) {
-  Prediction slope;  // r̄' centred per sensor
-  double ss = 0.0;
-  for (const auto& [name, r] : mean) {
-    std::vector<double> d = time_derivative(r, times);
-    const double mu = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
-    for (double& v : d) {
-      v -= mu;
-      ss += v * v;
+                                 const std::vector<double>& times, bool linear) {
+  auto centred_slope = [&](double delay, Prediction& slope) {
+    double ss = 0.0;
+    for (const auto& [name, r] : mean) {
+      std::vector<double> d = time_derivative(delay == 0.0 ? r : delayed_on(r, times, delay), times);
+      const double mu = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
+      for (double& v : d) {
+        v -= mu;
+        ss += v * v;
+      }
+      slope[name] = std::move(d);
     }
-    slope[name] = std::move(d);
-  }
+    return ss;
+  };
+  Prediction slope0;
+  const double ss0 = centred_slope(0.0, slope0);
   std::vector<double> delays;
-  for (auto& dev : deviations) {
+  for (const auto& dev : deviations) {
     double num = 0.0;
-    for (const auto& [name, g] : slope) {
+    for (const auto& [name, g] : slope0) {
       const auto& d = dev.at(name);
       for (std::size_t i = 0; i < d.size(); ++i) num += d[i] * g[i];
     }
-    const double delay = ss > 0.0 ? -num / ss : 0.0;
-    for (const auto& [name, g] : slope) {
-      auto& d = dev.at(name);
-      for (std::size_t i = 0; i < d.size(); ++i) d[i] += delay * g[i];
+    delays.push_back(ss0 > 0.0 ? -num / ss0 : 0.0);
+  }
+  if (linear) {
+    for (std::size_t k = 0; k < deviations.size(); ++k) {
+      for (const auto& [name, g] : slope0) {
+        auto& d = deviations[k].at(name);
+        for (std::size_t i = 0; i < d.size(); ++i) d[i] += delays[k] * g[i];
+      }
     }
-    delays.push_back(delay);
+    return delays;
+  }
+  // The exact shift: the residual f = d + r̄ − r̄(t − δ), centred per sensor, ∂f/∂δ = r̄'(t − δ);
+  // a scan over ±4 times the first-order delays' rms picks the start (sharp features give the
+  // sum of squares local minima), Gauss–Newton refines it.
+  double rms = 0.0;
+  for (double d : delays) rms += d * d / static_cast<double>(delays.size());
+  rms = std::sqrt(rms);
+  for (std::size_t k = 0; k < deviations.size(); ++k) {
+    Prediction& dev = deviations[k];
+    auto residual = [&](double dl) {
+      Prediction f;
+      double ss = 0.0;
+      for (const auto& [name, r] : mean) {
+        const std::vector<double> rd = delayed_on(r, times, dl);
+        const auto& d = dev.at(name);
+        std::vector<double> v(d.size());
+        for (std::size_t i = 0; i < d.size(); ++i) v[i] = d[i] + r[i] - rd[i];
+        const double mu = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+        for (double& x : v) {
+          x -= mu;
+          ss += x * x;
+        }
+        f[name] = std::move(v);
+      }
+      return std::make_pair(std::move(f), ss);
+    };
+    double delay = delays[k], best = residual(delay).second;
+    for (int j = -kTimingScan; j <= kTimingScan && rms > 0.0; ++j) {
+      const double dl = 4.0 * rms * j / kTimingScan;
+      const double ss = residual(dl).second;
+      if (ss < best) {
+        best = ss;
+        delay = dl;
+      }
+    }
+    for (int it = 0; it < 12; ++it) {
+      const Prediction f = residual(delay).first;
+      Prediction slope;
+      const double ss = centred_slope(delay, slope);
+      double jf = 0.0;
+      for (const auto& [name, g] : slope) {
+        const auto& v = f.at(name);
+        for (std::size_t i = 0; i < v.size(); ++i) jf += g[i] * v[i];
+      }
+      const double step = ss > 0.0 ? -jf / ss : 0.0;
+      if (residual(delay + step).second > residual(delay).second) break;  // no descent
+      delay += step;
+      if (std::abs(step) < 1e-7 * (times.back() - times.front())) break;
+    }
+    for (auto& [name, d] : dev) {
+      const auto& r = mean.at(name);
+      const std::vector<double> rd = delayed_on(r, times, delay);
+      std::vector<double> v(d.size());
+      double mu = 0.0;
+      for (std::size_t i = 0; i < d.size(); ++i) {
+        v[i] = r[i] - rd[i];
+        mu += v[i] / static_cast<double>(d.size());
+      }
+      for (std::size_t i = 0; i < d.size(); ++i) d[i] += v[i] - mu;
+    }
+    delays[k] = delay;
   }
   return delays;
 }
@@ -900,7 +1100,7 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
   }
   obj.full_deviations = obj.shapes;  // before the delays are split off
   if (timing) {
-    delays = split_delays(obj.shapes, mean_of, times);
+    delays = split_delays(obj.shapes, mean_of, times, obj.linear_timing);
     double sq = 0.0;
     for (double d : delays) sq += d * d;
     obj.timing_sd_s = scale * std::sqrt(sq);
@@ -913,6 +1113,82 @@ std::map<std::string, double> set_realisations(Objective& obj, const Prediction&
     }
   }
   return spread;
+}
+
+// Remembers the runs of one set of settings, so that the bed null's fits (the same start grid
+// for every member) replay each grid point once.
+class CachedSimulator : public Simulator {
+ public:
+  explicit CachedSimulator(Simulator& inner) : inner_(inner) {}
+  Series run(const SimSettings& s) override { return run_batch({s}).front(); }
+  std::vector<Series> run_batch(const std::vector<SimSettings>& sets) override {
+    std::vector<SimSettings> todo;
+    std::vector<std::string> todo_keys;
+    for (const auto& s : sets) {
+      const std::string k = key(s);
+      if (!runs_.count(k) && std::find(todo_keys.begin(), todo_keys.end(), k) == todo_keys.end()) {
+        todo.push_back(s);
+        todo_keys.push_back(k);
+      }
+    }
+    if (!todo.empty()) {
+      std::vector<Series> got = inner_.run_batch(todo);
+      for (std::size_t i = 0; i < got.size(); ++i) runs_[todo_keys[i]] = std::move(got[i]);
+    }
+    std::vector<Series> out;
+    for (const auto& s : sets) out.push_back(runs_.at(key(s)));
+    return out;
+  }
+  bool supports(const std::string& path) const override { return inner_.supports(path); }
+  bool supports_term(const std::string& t) const override { return inner_.supports_term(t); }
+  std::string describe() const override { return inner_.describe(); }
+  std::size_t runs() const { return runs_.size(); }
+
+ private:
+  static std::string key(const SimSettings& s) {
+    return core::Json(s.enable_terms).dump() + core::Json(s.values).dump();
+  }
+  Simulator& inner_;
+  std::map<std::string, Series> runs_;
+};
+
+// The bed null of one candidate (docs/diagnose.md, "Bed null"): each realisation k in turn
+// plays the recording — its baseline plus `residual`, what the winner's full model left of the
+// real recording (noise with the recording's own structure) — against the ensemble of the
+// primary bed and the other realisations, with the final noise model; the candidate is fitted
+// there as on the recording (the baseline's move to the ensemble mean, no member replays) and
+// its ΔBIC kept. Those are ΔBICs of a recording whose only difference from the simulation is its
+// bed. `evaluations` receives the distinct re-simulations.
+std::vector<double> bed_null(const Recording& rec, Simulator& sim, const Candidate& cand,
+                             const Objective& obj, const AttributionOptions& opt,
+                             const Prediction& primary, const std::vector<Prediction>& others,
+                             const Prediction& residual, int& evaluations) {
+  CachedSimulator cached(sim);
+  std::vector<double> out;
+  for (std::size_t k = 0; k < others.size(); ++k) {
+    Recording pseudo = rec;
+    for (auto& s : pseudo.sensors) {
+      const auto& pk = others[k].at(s.name);
+      const auto& e = residual.at(s.name);
+      for (std::size_t i = 0; i < s.values_c.size(); ++i) s.values_c[i] = pk[i] + e[i];
+    }
+    std::vector<Prediction> rest;
+    for (std::size_t j = 0; j < others.size(); ++j) {
+      if (j != k) rest.push_back(others[j]);
+    }
+    Objective o = obj;
+    o.rec = &pseudo;
+    std::vector<double> delays;
+    set_realisations(o, primary, rest, rec.time_s, opt.realisation_timing, delays);
+    const double bic0 = bic_of(o.evaluate(primary), 0);
+    CandidateFitter fitter(pseudo, cached, cand, o, opt);
+    const std::vector<double> u = fitter.optimise();
+    const FitStats st =
+        o.evaluate(on_times(cached.run(settings(cand, u)), pseudo, cached.describe()));
+    out.push_back(bic0 - bic_of(st, static_cast<int>(cand.parameters.size())));
+  }
+  evaluations += static_cast<int>(cached.runs());
+  return out;
 }
 
 double correlation_of_effects(const Prediction& a, const Prediction& b, const Prediction& base) {
@@ -969,9 +1245,10 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
   Objective obj;
   obj.rec = &recording;
   obj.rows = n;
+  obj.linear_timing = options.linear_timing;
   for (const auto& s : recording.sensors) obj.noise[s.name] = NoiseModel{};
+  std::vector<Prediction> others;  // the realisations' baselines on the recording's times
   if (!realisations.empty()) {
-    std::vector<Prediction> others;
     for (const auto& r : realisations) others.push_back(on_times(r, recording, "a realisation"));
     out.realisation_sd_c = set_realisations(obj, out.baseline_prediction, others, recording.time_s,
                                             options.realisation_timing, out.realisation_delays_s);
@@ -1056,7 +1333,33 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
       for (const auto& w : sl.windows) peak_before = std::max(peak_before, std::abs(w.peak_c));
     }
   }
-  if (best->delta_bic < options.delta_bic_min) {
+  // The bed null: what the closest candidate gains on recordings that differ from the
+  // simulation by their bed alone. Only worth it when the candidate clears the plain limit.
+  if (options.bed_null && others.size() >= 2 && best->delta_bic >= options.delta_bic_min) {
+    const auto cand = std::find_if(candidates.begin(), candidates.end(),
+                                   [&](const Candidate& c) { return c.name == best->name; });
+    if (cand != candidates.end()) {
+      Prediction residual;
+      const Prediction full = with_offsets(best->fitted, best->stats);
+      for (const auto& s : recording.sensors) {
+        std::vector<double> e(n);
+        for (std::size_t i = 0; i < n; ++i) e[i] = s.values_c[i] - full.at(s.name)[i];
+        residual[s.name] = std::move(e);
+      }
+      out.bed_null_delta_bic = bed_null(recording, simulator, *cand, obj, options,
+                                        out.baseline_prediction, others, residual,
+                                        out.evaluations);
+      out.bed_null_threshold =
+          *std::max_element(out.bed_null_delta_bic.begin(), out.bed_null_delta_bic.end());
+    }
+  }
+  if (best->delta_bic < options.delta_bic_min || best->delta_bic <= out.bed_null_threshold) {
+    const bool bed = best->delta_bic >= options.delta_bic_min;
+    const std::string limit =
+        bed ? "the " + std::to_string(out.bed_null_threshold) + " that a bed alone gives " +
+                  best->name + " (bed null, largest of " +
+                  std::to_string(out.bed_null_delta_bic.size()) + " members)"
+            : std::to_string(options.delta_bic_min);
     // No candidate fits: the mismatch must then be significant under the final noise model
     // too (the first location's detrended noise estimate is the sensitive one, and would turn
     // a long noise excursion of persistent noise into an "unexplained" false alarm).
@@ -1064,12 +1367,12 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
     if (before_refined.significant()) {
       out.verdict = "unexplained";
       out.reason = "significant mismatch windows, but no candidate lowers BIC by more than " +
-                   std::to_string(options.delta_bic_min) + " (best: " + best->name + ", ΔBIC " +
-                   std::to_string(best->delta_bic) + ")";
+                   limit + " (best: " + best->name + ", ΔBIC " + std::to_string(best->delta_bic) +
+                   ")";
     } else {
       out.verdict = "no_significant_missing_physics";
       out.reason = "no significant mismatch window and no candidate lowers BIC by more than " +
-                   std::to_string(options.delta_bic_min);
+                   limit + (bed ? " (best ΔBIC " + std::to_string(best->delta_bic) + ")" : "");
     }
     out.after = out.before;
     return out;
@@ -1238,6 +1541,9 @@ core::Json Attribution::to_json(const Recording& recording) const {
                            {"spread_sd_c", realisation_sd_c},
                            {"timing_sd_s", timing_sd_s},
                            {"member_delays_s", realisation_delays_s}};
+  j["bed_null"] = {{"candidate", bed_null_delta_bic.empty() ? std::string() : closest},
+                   {"delta_bic", bed_null_delta_bic},
+                   {"threshold", bed_null_threshold}};
   auto stats_json = [](const FitStats& s) {
     return core::Json{{"minus2loglik", s.minus2loglik},
                       {"bic", s.bic},

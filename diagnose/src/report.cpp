@@ -133,7 +133,22 @@ DiagnosisReport make_report(const Recording& recording, const Attribution& a) {
      << "Simulator: " << a.simulator << " (" << a.evaluations << " simulations)\n\n"
      << "**Verdict: " << a.verdict << "**";
   if (!a.named.empty()) md << " — " << a.named;
-  md << "\n\n" << a.reason << "\n\n## Located mismatch (baseline)\n\n";
+  md << "\n\n" << a.reason << "\n\n";
+  if (a.realisation_members > 0) {
+    md << "## Bed realisations\n\n"
+       << a.realisation_members << " beds (the primary and " << a.realisation_members - 1
+       << " other seeds); timing sd of a new bed " << num(a.timing_sd_s, 3)
+       << " s, the recording's bed fitted " << num(a.baseline.timing_shift_s, 3)
+       << " s against their mean.";
+    if (!a.bed_null_delta_bic.empty()) {
+      md << " Bed null of " << a.closest << ": ΔBIC with each other bed as the recording";
+      for (std::size_t k = 0; k < a.bed_null_delta_bic.size(); ++k)
+        md << (k ? ", " : " ") << num(a.bed_null_delta_bic[k], 3);
+      md << "; the recording's must exceed the largest, " << num(a.bed_null_threshold, 3) << ".";
+    }
+    md << "\n\n";
+  }
+  md << "## Located mismatch (baseline)\n\n";
   windows_md(md, a.before);
   md << "\n## Candidates (ranked by ΔBIC on prewhitened residuals)\n\n"
      << "| candidate | group | ΔBIC | estimate [95 % interval] | RMSE (K) | corr. with best |\n"

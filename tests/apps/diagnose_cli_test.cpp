@@ -113,12 +113,12 @@ void write_tiny_case(const std::filesystem::path& dir) {
 TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   const auto dir = temp_dir("diag-real-engine");
   write_tiny_case(dir);
-  auto diagnose = [&](const std::string& out, int threads) {
+  auto diagnose = [&](const std::string& out, int threads, const std::string& extra = "") {
     const auto r =
         run_cli("diagnose --recording '" + (dir / "rec.csv").string() + "' --scenario '" +
                 (dir / "tiny.json").string() + "' --run '" + (dir / "tiny.trace").string() +
                 "' --realisations 2 --candidates " + "convection,sensor_lag --threads " +
-                std::to_string(threads) + " -o '" + (dir / out).string() + "' --json");
+                std::to_string(threads) + extra + " -o '" + (dir / out).string() + "' --json");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return icedrill::core::parse_json(r.out);
   };
@@ -136,10 +136,20 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
       EXPECT_EQ(c["member_replays"].get<int>(), 2) << c["name"];
     }
   }
-  // Stored runs reused; the traces made on two workers equal those made on one.
-  const auto again = diagnose("two", 1);
+  // The exact timing and the bed null are the defaults; the bed null's record is there (its
+  // ΔBICs empty when the winner does not clear 10).
+  EXPECT_TRUE(first["engine"]["bed_null"].get<bool>());
+  EXPECT_FALSE(first["engine"]["linear_timing"].get<bool>());
+  ASSERT_TRUE(first.contains("bed_null"));
+  EXPECT_TRUE(first["bed_null"]["delta_bic"].is_array());
+  // Stored runs reused (and the comparison switches taken); the traces made on two workers
+  // equal those made on one.
+  const auto again = diagnose("two", 1, " --no-bed-null --linear-timing");
   EXPECT_EQ(again["engine"]["realisations_reused"].get<int>(), 2);
   EXPECT_TRUE(again["engine"]["trace_reused"].get<bool>());
+  EXPECT_FALSE(again["engine"]["bed_null"].get<bool>());
+  EXPECT_TRUE(again["engine"]["linear_timing"].get<bool>());
+  EXPECT_TRUE(again["bed_null"]["delta_bic"].empty());
   for (const char* f : {"tiny.trace.realisation-1", "tiny.trace.realisation-2"})
     std::filesystem::remove(dir / f);
   const auto serial = diagnose("three", 1);

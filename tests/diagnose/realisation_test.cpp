@@ -131,7 +131,8 @@ Series delayed(const Series& s, double delay) {
 
 TEST(BedRealisation, TheMembersDelaysAreMeasured) {
   // Members that are the primary delayed: each member's reported delay is its own against the
-  // members' mean delay (0.3 s here), to first order in the delay.
+  // members' mean delay (0.3 s here), up to the members' mean curve being not quite the
+  // primary delayed by the mean delay (a mean of shifted curves is blurred).
   const Series primary = LumpedSimulator().run({});
   const std::vector<double> delays = {-1.0, 0.5, 1.5, 0.5};
   std::vector<Series> others;
@@ -339,6 +340,136 @@ TEST(BedRealisation, TheBedsShareOfAnEstimateTheBedsCanMimicIsTheirSpread) {
   // The interval holds the bed's share: at least ±1.96 bed_se in ln K (the profile's
   // half-widths are combined with it in quadrature).
   EXPECT_GE(std::log(e.upper95 / e.lower95), (1.0 - 1e-9) * 2.0 * 1.96 * e.bed_se / e.value);
+}
+
+// The lumped model drills from t = 0; a DEM drill starts above the bed and touches it later.
+// This one holds the initial state for the first `gap` s (its series is the lumped model's
+// delayed by the gap), so that a bed's delay moves the contact's start as in the DEM.
+class StartGapSimulator : public Simulator {
+ public:
+  explicit StartGapSimulator(double gap, ParameterSet bed_params = {}, double dt = 0.05,
+                             LumpedTruthExtras extras = {})
+      : gap_(gap), inner_(std::move(bed_params), dt, 0.5, 120.0, extras) {}
+  Series run(const SimSettings& s) override { return delayed(inner_.run(s), gap_); }
+  bool supports(const std::string& p) const override { return inner_.supports(p); }
+  bool supports_term(const std::string& t) const override { return inner_.supports_term(t); }
+  std::string describe() const override { return "lumped test simulator with a start gap"; }
+
+ private:
+  double gap_;
+  LumpedSimulator inner_;
+};
+
+TEST(BedRealisation, AVeryLateBedIsShiftedExactly) {
+  // Beds whose conductance and contact timing differ, correlated (the less conducting beds
+  // are the later ones; timing sd of a new bed 0.85 s), the drill touching the bed at 10 s.
+  // The rig's bed comes 5 s late, about 6 timing sd: to first order (−δ dp/dt) such a delay
+  // misses the bit's sharp turns (the contact's start, the end of drilling at 90 s), and what
+  // it leaves there reads as missing physics; shifted exactly (the prediction interpolated at
+  // t − δ), the delay is a bed's. The bed null is off in both: the delay model alone decides.
+  const double gap = 10.0;
+  const std::vector<std::pair<double, double>> beds = {
+      {0.97, 1.0}, {1.03, -1.0}, {0.985, 0.5}, {1.015, -0.5}};
+  std::vector<Series> others;
+  for (const auto& [scale, delay] : beds) {
+    others.push_back(StartGapSimulator(gap + delay, bed(scale)).run({}));
+  }
+  LumpedTruthExtras extras;
+  extras.ripple = 0.03;
+  extras.ripple_period_s = 7.0;
+  const Recording rec =
+      make_recording(StartGapSimulator(gap + 5.0, bed(1.0), 0.01, extras).run({}), 35);
+  StartGapSimulator sim(gap);
+  AttributionOptions linear;
+  linear.linear_timing = true;
+  linear.bed_null = false;
+  const Attribution first_order =
+      attribute(rec, sim, default_candidate_library(), linear, others);
+  EXPECT_NE(first_order.verdict, "no_significant_missing_physics") << first_order.named;
+  AttributionOptions exact;
+  exact.bed_null = false;
+  const Attribution a = attribute(rec, sim, default_candidate_library(), exact, others);
+  EXPECT_EQ(a.verdict, "no_significant_missing_physics") << a.reason;
+  // The fitted delay against the members' mean (0 s), shrunk a little by its N(0, sd²) prior
+  // (tolerance as in ALateBedIsNoFalseAlarm); the first-order fit does not get there.
+  EXPECT_NEAR(a.baseline.timing_shift_s, 5.0, 0.3);
+  EXPECT_LT(first_order.baseline.timing_shift_s, 4.0);
+}
+
+// A bed whose power differs by a slow swing over the drilling (amplitude `amp` of a sine of
+// `period` s; the lumped model's ripple), conducting `scale` times the nominal: a second way
+// in which beds differ, of more shapes than the members can span.
+Series swinging_bed(double scale, double amp, double period, double dt = 0.05) {
+  LumpedTruthExtras x;
+  x.ripple = amp;
+  x.ripple_period_s = period;
+  return LumpedSimulator(bed(scale), dt, 0.5, 120.0, x).run({});
+}
+
+// Six members with swings of up to ±20 % and conductances 0.98–1.02.
+std::vector<Series> swinging_members() {
+  const double amps[] = {0.2, -0.16, 0.12, -0.2, 0.16, -0.12};
+  const double periods[] = {90, 130, 160, 110, 180, 140};
+  std::vector<Series> out;
+  for (int k = 0; k < 6; ++k) out.push_back(swinging_bed(1.0 + 0.02 * (k % 3 - 1), amps[k], periods[k]));
+  return out;
+}
+
+// The swinging beds' tests take the ΔBIC limit at 5 (a more sensitive setting than the
+// default 10), so that the plain answer's false alarm does not hang on the limit's edge.
+AttributionOptions swing_options() {
+  AttributionOptions o;
+  o.delta_bic_min = 5.0;
+  return o;
+}
+
+TEST(BedRealisation, ABedLikeTheMembersIsNoFalseAlarmUnderTheBedNull) {
+  // The rig's bed swings by −12 % over 250 s: a slower swing than any member's, so not in
+  // their span, and a heat capacity or conductivity change takes up part of it (ΔBIC above
+  // the limit). Played as recordings, the members give the same candidate more than that
+  // (each is outside the others' span too: the bed null), so it is a bed's difference, not
+  // missing physics.
+  const Recording rec = make_recording(swinging_bed(1.0, -0.12, 250.0, 0.01), 44);
+  LumpedSimulator sim;
+  AttributionOptions plain = swing_options();
+  plain.bed_null = false;
+  const Attribution without = attribute(rec, sim, default_candidate_library(), plain,
+                                        swinging_members());
+  ASSERT_NE(without.verdict, "no_significant_missing_physics") << without.reason;
+  EXPECT_TRUE(without.bed_null_delta_bic.empty());
+  const Attribution with =
+      attribute(rec, sim, default_candidate_library(), swing_options(), swinging_members());
+  EXPECT_EQ(with.verdict, "no_significant_missing_physics") << with.reason;
+  ASSERT_EQ(with.bed_null_delta_bic.size(), 6u);
+  EXPECT_EQ(with.bed_null_threshold,
+            *std::max_element(with.bed_null_delta_bic.begin(), with.bed_null_delta_bic.end()));
+  ASSERT_NE(with.best(), nullptr);
+  EXPECT_GE(with.best()->delta_bic, swing_options().delta_bic_min);
+  EXPECT_LE(with.best()->delta_bic, with.bed_null_threshold);
+  EXPECT_NE(with.reason.find("bed null"), std::string::npos) << with.reason;
+  const core::Json j = with.to_json(rec);
+  EXPECT_EQ(j["bed_null"]["candidate"].get<std::string>(), with.closest);
+  EXPECT_EQ(j["bed_null"]["delta_bic"].size(), 6u);
+}
+
+TEST(BedRealisation, AHeatTermOnSuchABedBeatsTheBedNull) {
+  // The same bed with convection (h = 10 W/(m² K)) hidden: the candidate gains far more than
+  // any member gives it, and is named.
+  SimSettings hidden = with_term("convection", "heat.convection.coefficient", 10.0);
+  LumpedTruthExtras x;
+  x.ripple = -0.12;
+  x.ripple_period_s = 250.0;
+  const Recording rec =
+      make_recording(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, x).run(hidden), 44);
+  LumpedSimulator sim;
+  const Attribution a =
+      attribute(rec, sim, default_candidate_library(), swing_options(), swinging_members());
+  ASSERT_EQ(a.verdict, "missing_physics") << a.reason;
+  const bool named = a.named == "convection" ||
+                     std::find(a.members.begin(), a.members.end(), "convection") != a.members.end();
+  EXPECT_TRUE(named) << a.named;
+  ASSERT_EQ(a.bed_null_delta_bic.size(), 6u);
+  EXPECT_GT(a.best()->delta_bic, a.bed_null_threshold);
 }
 
 }  // namespace

@@ -49,11 +49,19 @@ struct AttributionOptions {
   // (a time shift of the prediction, its sd estimated from the members; docs/diagnose.md,
   // "Bed realisation"). Off: the members' deviations alone, as before session 9.
   bool realisation_timing = true;
+  // The timing term to first order in the delay (−δ dp/dt, as before session 14) instead of
+  // the exact shift of the prediction by interpolation, for the members' delays and the fit.
+  bool linear_timing = false;
   // With the members' simulators (the attribute() overload that takes them): how many times a
   // candidate's fit is repeated with its own move from the primary bed to the ensemble mean,
   // replayed on every member at the previous estimate (docs/diagnose.md, "Member replays"),
   // instead of the baseline's move. 0: the baseline's move for every candidate.
   int member_replays = 2;
+  // With two or more realisations besides the primary bed: the bed null (docs/diagnose.md,
+  // "Bed null"). Each of those members in turn plays the recording (its baseline plus the
+  // winner's residual) against an ensemble of the rest, and the winner is refitted there; the
+  // winner must beat the largest ΔBIC that a bed alone gave it, not only delta_bic_min.
+  bool bed_null = true;
   LocateOptions locate;
   NoiseOptions noise;
   void validate() const;
@@ -153,6 +161,10 @@ struct Attribution {
   // timing term is off or there is no ensemble).
   std::vector<double> realisation_delays_s;
   double timing_sd_s = 0.0;
+  // The bed null of the closest candidate: its ΔBIC with each member playing the recording,
+  // and the largest of them (empty and 0 when it was not run).
+  std::vector<double> bed_null_delta_bic;
+  double bed_null_threshold = 0.0;
 
   const CandidateFit* best() const { return ranked.empty() ? nullptr : &ranked.front(); }
   core::Json to_json(const Recording& recording) const;
