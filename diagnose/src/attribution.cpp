@@ -85,6 +85,27 @@ constexpr double kVarianceFloor = 1e-12;
 // Steps per 4 timing sd of the exact delay's start scan (docs/diagnose.md, "Bed realisation").
 constexpr int kTimingScan = 16;
 
+// Brent's method (GSL) on f from the bracket lo < m < hi, f(m) below both ends, until the
+// bracket is narrower than `tol` or after `iterations`.
+double brent_minimum(const std::function<double(double)>& f, double lo, double m, double hi,
+                     double f_lo, double f_m, double f_hi, double tol, int iterations) {
+  gsl_function F;
+  F.function = [](double x, void* self) {
+    return (*static_cast<const std::function<double(double)>*>(self))(x);
+  };
+  F.params = const_cast<std::function<double(double)>*>(&f);
+  gsl_min_fminimizer* s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+  gsl_min_fminimizer_set_with_values(s, &F, m, f_m, lo, f_lo, hi, f_hi);
+  for (int it = 0; it < iterations; ++it) {
+    if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
+    const double a = gsl_min_fminimizer_x_lower(s), b = gsl_min_fminimizer_x_upper(s);
+    if (gsl_min_test_interval(a, b, tol, 0.0) == GSL_SUCCESS) break;
+  }
+  const double x = gsl_min_fminimizer_x_minimum(s);
+  gsl_min_fminimizer_free(s);
+  return x;
+}
+
 // The minimum of a 1-D criterion f(b) over b ∈ [−4, 4] (a delay in timing sd): a scan in
 // steps of 4/kTimingScan (plus `also`, the previous optimum), then Brent's method between the
 // best point's neighbours (GSL).
@@ -102,21 +123,7 @@ double minimise_delay(const std::function<double(double)>& f, double also) {
   const double lo = std::max(-4.0, best - h), hi = std::min(4.0, best + h);
   const double f_lo = f(lo), f_hi = f(hi);
   if (!(best_f < f_lo && best_f < f_hi)) return f_lo < best_f ? lo : (f_hi < best_f ? hi : best);
-  gsl_function F;
-  F.function = [](double x, void* self) {
-    return (*static_cast<const std::function<double(double)>*>(self))(x);
-  };
-  F.params = const_cast<std::function<double(double)>*>(&f);
-  gsl_min_fminimizer* s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-  gsl_min_fminimizer_set_with_values(s, &F, best, best_f, lo, f_lo, hi, f_hi);
-  for (int it = 0; it < 40; ++it) {
-    if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
-    const double a = gsl_min_fminimizer_x_lower(s), b = gsl_min_fminimizer_x_upper(s);
-    if (gsl_min_test_interval(a, b, 1e-4, 0.0) == GSL_SUCCESS) break;
-  }
-  const double x = gsl_min_fminimizer_x_minimum(s);
-  gsl_min_fminimizer_free(s);
-  return x;
+  return brent_minimum(f, lo, best, hi, f_lo, best_f, f_hi, 1e-4, 40);
 }
 
 // −2 log L of a prediction: per sensor, residual e = y − p on rows [0, rows), prewhitened
@@ -608,21 +615,8 @@ class CandidateFitter {
   }
 
   double brent(double lo, double m, double hi) {
-    gsl_function F;
-    F.function = [](double x, void* self) {
-      return static_cast<CandidateFitter*>(self)->value({x});
-    };
-    F.params = this;
-    gsl_min_fminimizer* s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
-    gsl_min_fminimizer_set_with_values(s, &F, m, value({m}), lo, value({lo}), hi, value({hi}));
-    for (int it = 0; it < 60; ++it) {
-      if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
-      const double a = gsl_min_fminimizer_x_lower(s), b = gsl_min_fminimizer_x_upper(s);
-      if (gsl_min_test_interval(a, b, 1e-5, 0.0) == GSL_SUCCESS) break;
-    }
-    const double x = gsl_min_fminimizer_x_minimum(s);
-    gsl_min_fminimizer_free(s);
-    return x;
+    return brent_minimum([this](double x) { return value({x}); }, lo, m, hi, value({lo}),
+                         value({m}), value({hi}), 1e-5, 60);
   }
 
   std::vector<double> optimise_2d() {
