@@ -312,10 +312,11 @@ struct Objective {
   // `linear_timing`). The offsets c are profiled out (projected), σ² per sensor profiled, and
   // the random effects (β, b) (shared by all sensors: one realisation moves every sensor) are
   // the penalised least-squares solution of Σ_s |a_s − B_s β − g_s Δ|²/σ_s² + |β|² + (b₀ + Δ)²,
-  // g the timing column −timing_sd_s dq_δ/dt at the current delay, alternated with σ²; the
-  // delay is then moved by Δ and the solve repeated (Gauss–Newton) until it settles. −2 log L
-  // adds |β|² + b² and ln det(I + Σ_s [B_s g_s]ᵀ[B_s g_s]/σ_s²), the marginal likelihood with
-  // the effects integrated out (exact in β for the final σ², Laplace in b).
+  // g the timing column −timing_sd_s dq_δ/dt at the delay b₀, alternated with σ². With the
+  // exact shift b₀ is the minimum of the profile over b (scan and Brent, below), so Δ is the
+  // last Newton step; to first order b₀ = 0 and Δ is the delay. −2 log L adds |β|² + b² and
+  // ln det(I + Σ_s [B_s g_s]ᵀ[B_s g_s]/σ_s²), the marginal likelihood with the effects
+  // integrated out (exact in β for the final σ², Laplace in b).
   FitStats evaluate_with_realisations(const Prediction& pred) const {
     FitStats st;
     const std::size_t members = shapes.size();
@@ -356,8 +357,8 @@ struct Objective {
       }
       parts.push_back(std::move(pt));
     }
-    // The residual and the timing column at the delay b0 (in timing sd): e = y − q_δ (first
-    // order: y − q + δ q'), g = −timing_sd_s q_δ'.
+    // The residual and (with `column`) the timing column at the delay b0 (in timing sd):
+    // e = y − q_δ, g = −timing_sd_s q_δ' (first order: b0 = 0, g = −timing_sd_s q').
     auto at_delay = [&](double b0, bool column = true) {
       const double delay = b0 * timing_sd_s;
       for (auto& pt : parts) {

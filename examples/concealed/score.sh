@@ -13,7 +13,8 @@
 # second member runs at STEP_SCALE times the baseline's timestep (default 0.75, since version 7;
 # 1 as before), so that the members' spread holds the discretisation's share of the model error.
 # Environment: ICEDRILL (binary), OUT (work folder), THREADS (for the mechanical runs), CASES (a
-# subset, e.g. "case01 case07"), REALISATIONS, STEP_SCALE, SCORE_ONLY=1.
+# subset, e.g. "case01 case07"), REALISATIONS, STEP_SCALE, SCORE_ONLY=1, DIAGNOSE_FLAGS (more
+# diagnose options, e.g. "--linear-timing --no-bed-null" for session 13's diagnosis).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -31,7 +32,7 @@ for c in $cases; do
   start=$(date +%s%N)
   if ! "$icedrill" diagnose --recording "$here/cases/$c.csv" --scenario "$here/baseline.json" \
       --run "$out/baseline.trace" --realisations "$realisations" --threads "$threads" \
-      --realisation-step-scale "$step_scale" \
+      --realisation-step-scale "$step_scale" ${DIAGNOSE_FLAGS:-} \
       -o "$out/$c" --json \
       > "$out/$c.json" 2> "$out/$c.err"; then
     echo "$c: icedrill diagnose failed: $(tail -1 "$out/$c.err")" >&2
