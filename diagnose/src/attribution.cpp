@@ -955,7 +955,8 @@ std::vector<double> split_delays(std::vector<Prediction>& deviations, const Pred
   auto centred_slope = [&](double delay, Prediction& slope) {
     double ss = 0.0;
     for (const auto& [name, r] : mean) {
-      std::vector<double> d = time_derivative(delay == 0.0 ? r : delayed_on(r, times, delay), times);
+      std::vector<double> d =
+          time_derivative(delay == 0.0 ? r : delayed_on(r, times, delay), times);
       const double mu = std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
       for (double& v : d) {
         v -= mu;
@@ -1342,19 +1343,18 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
         residual[s.name] = std::move(e);
       }
       out.bed_null_delta_bic = bed_null(recording, simulator, *cand, obj, options,
-                                        out.baseline_prediction, others, residual,
-                                        out.evaluations);
+                                        out.baseline_prediction, others, residual, out.evaluations);
       out.bed_null_threshold =
           *std::max_element(out.bed_null_delta_bic.begin(), out.bed_null_delta_bic.end());
     }
   }
   if (best->delta_bic < options.delta_bic_min || best->delta_bic <= out.bed_null_threshold) {
     const bool bed = best->delta_bic >= options.delta_bic_min;
-    const std::string limit =
-        bed ? "the " + std::to_string(out.bed_null_threshold) + " that a bed alone gives " +
-                  best->name + " (bed null, largest of " +
-                  std::to_string(out.bed_null_delta_bic.size()) + " members)"
-            : std::to_string(options.delta_bic_min);
+    const std::string limit = bed ? "the " + std::to_string(out.bed_null_threshold) +
+                                        " that a bed alone gives " + best->name +
+                                        " (bed null, largest of " +
+                                        std::to_string(out.bed_null_delta_bic.size()) + " members)"
+                                  : std::to_string(options.delta_bic_min);
     // No candidate fits: the mismatch must then be significant under the final noise model
     // too (the first location's detrended noise estimate is the sensitive one, and would turn
     // a long noise excursion of persistent noise into an "unexplained" false alarm).

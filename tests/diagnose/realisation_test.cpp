@@ -383,8 +383,7 @@ TEST(BedRealisation, AVeryLateBedIsShiftedExactly) {
   AttributionOptions linear;
   linear.linear_timing = true;
   linear.bed_null = false;
-  const Attribution first_order =
-      attribute(rec, sim, default_candidate_library(), linear, others);
+  const Attribution first_order = attribute(rec, sim, default_candidate_library(), linear, others);
   EXPECT_NE(first_order.verdict, "no_significant_missing_physics") << first_order.named;
   AttributionOptions exact;
   exact.bed_null = false;
@@ -411,7 +410,8 @@ std::vector<Series> swinging_members() {
   const double amps[] = {0.2, -0.16, 0.12, -0.2, 0.16, -0.12};
   const double periods[] = {90, 130, 160, 110, 180, 140};
   std::vector<Series> out;
-  for (int k = 0; k < 6; ++k) out.push_back(swinging_bed(1.0 + 0.02 * (k % 3 - 1), amps[k], periods[k]));
+  for (int k = 0; k < 6; ++k)
+    out.push_back(swinging_bed(1.0 + 0.02 * (k % 3 - 1), amps[k], periods[k]));
   return out;
 }
 
@@ -433,8 +433,8 @@ TEST(BedRealisation, ABedLikeTheMembersIsNoFalseAlarmUnderTheBedNull) {
   LumpedSimulator sim;
   AttributionOptions plain = swing_options();
   plain.bed_null = false;
-  const Attribution without = attribute(rec, sim, default_candidate_library(), plain,
-                                        swinging_members());
+  const Attribution without =
+      attribute(rec, sim, default_candidate_library(), plain, swinging_members());
   ASSERT_NE(without.verdict, "no_significant_missing_physics") << without.reason;
   EXPECT_TRUE(without.bed_null_delta_bic.empty());
   const Attribution with =
