@@ -66,8 +66,8 @@ std::vector<double> time_derivative(const std::vector<double>& x, const std::vec
 std::vector<double> delayed_on(const std::vector<double>& x, const std::vector<double>& t,
                                double delay) {
   const std::size_t n = x.size();
-  std::vector<double> out(n);
   if (n < 2) return x;
+  std::vector<double> out(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double at = t[i] - delay;
     std::size_t hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
@@ -338,8 +338,7 @@ struct Objective {
       const auto& sh = shift.at(sensor.name);
       pt.raw.resize(rows);
       for (std::size_t i = 0; i < rows; ++i) pt.raw[i] = sensor.values_c[i] - p[i];
-      pt.moved.resize(p.size());
-      for (std::size_t i = 0; i < p.size(); ++i) pt.moved[i] = p[i] + sh[i];
+      pt.moved = moved(p, sh);
       double ld = 0.0;
       pt.z1 = whiten(sensor.name, std::vector<double>(rows, 1.0), ld);
       const std::size_t nz = pt.z1.size();
@@ -363,12 +362,13 @@ struct Objective {
       const double delay = b0 * timing_sd_s;
       for (auto& pt : parts) {
         const std::vector<double> qd = delayed_moved(pt.moved, delay);
+        const std::vector<double>& p = pred.at(pt.name);
         std::vector<double> e(rows);
-        for (std::size_t i = 0; i < rows; ++i) e[i] = pt.raw[i] + pred.at(pt.name)[i] - qd[i];
+        for (std::size_t i = 0; i < rows; ++i) e[i] = pt.raw[i] + p[i] - qd[i];
         pt.ze = whiten(pt.name, e, pt.log_det);
         pt.a = project_constant(pt.ze, pt.z1);
         if (timing && column) {
-          const std::vector<double> col = timing_shape(pt.moved, linear_timing ? 0.0 : delay, rows);
+          const std::vector<double> col = timing_shape(pt.moved, delay, rows);
           double ld = 0.0;
           const std::vector<double> zc = whiten(pt.name, col, ld);
           const std::vector<double> pc = project_constant(zc, pt.z1);
@@ -468,15 +468,14 @@ struct Objective {
       const double offset = z11 > 0.0 ? z1.dot(ze - pt.zb * x) / z11 : 0.0;
       st.offset_c[pt.name] = offset;
       const auto& p = pred.at(pt.name);
-      std::vector<double> real = delayed_moved(pt.moved, linear_timing ? 0.0 : b0 * timing_sd_s);
+      std::vector<double> real = delayed_moved(pt.moved, b0 * timing_sd_s);
       for (std::size_t i = 0; i < real.size(); ++i) real[i] -= p[i];
       for (std::size_t j = 0; j < members; ++j) {
         const auto& col = shapes[j].at(pt.name);
         for (std::size_t i = 0; i < real.size(); ++i) real[i] += x[long(j)] * col[i];
       }
       if (timing) {
-        const std::vector<double> col =
-            timing_shape(pt.moved, linear_timing ? 0.0 : b0 * timing_sd_s, real.size());
+        const std::vector<double> col = timing_shape(pt.moved, b0 * timing_sd_s, real.size());
         for (std::size_t i = 0; i < real.size(); ++i) real[i] += x[long(members)] * col[i];
       }
       double sq = 0.0;
@@ -1020,8 +1019,8 @@ std::vector<double> split_delays(std::vector<Prediction>& deviations, const Pred
         delay = dl;
       }
     }
+    auto [f, f_ss] = residual(delay);
     for (int it = 0; it < 12; ++it) {
-      const Prediction f = residual(delay).first;
       Prediction slope;
       const double ss = centred_slope(delay, slope);
       double jf = 0.0;
@@ -1030,8 +1029,11 @@ std::vector<double> split_delays(std::vector<Prediction>& deviations, const Pred
         for (std::size_t i = 0; i < v.size(); ++i) jf += g[i] * v[i];
       }
       const double step = ss > 0.0 ? -jf / ss : 0.0;
-      if (residual(delay + step).second > residual(delay).second) break;  // no descent
+      auto [next, next_ss] = residual(delay + step);
+      if (next_ss > f_ss) break;  // no descent
       delay += step;
+      f = std::move(next);
+      f_ss = next_ss;
       if (std::abs(step) < 1e-7 * (times.back() - times.front())) break;
     }
     for (auto& [name, d] : dev) {
