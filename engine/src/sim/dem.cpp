@@ -307,6 +307,14 @@ void Dem::precompute_pairs() {
       nb_reff_[k] = ri * rj / (ri + rj);
       nb_sqm_[k] = std::sqrt(mi * mj / (mi + mj));
     }
+  flag_live_histories();
+}
+
+void Dem::flag_live_histories() {
+  const std::size_t m = nb_j_.size();
+  nb_live_.resize(m);
+  for (std::size_t k = 0; k < m; ++k)
+    nb_live_[k] = nonzero3(&nb_shear_[3 * k]) ? Live::kYes : Live::kNo;
 }
 
 void Dem::reset_at_rest() {
@@ -384,6 +392,7 @@ std::size_t Dem::remove(std::span<const std::uint8_t> drop) {
   s_.dt = dt;
   for (std::size_t d = 0; d < 6; ++d) *velocity[d] = std::move(saved[d]);
   nb_shear_ = nb;
+  flag_live_histories();
   wall_shear_ = wall;
   floor_shear_ = floor;
   mesh_shear_ = mesh;
@@ -646,6 +655,7 @@ void Dem::pair_forces() {
   const std::int32_t* start = nb_start_.data();
   const std::int32_t* nbj = nb_j_.data();
   double* __restrict shear = nb_shear_.data();
+  Live* __restrict live = nb_live_.data();
   double* __restrict heat = kHeat ? nb_heat_.data() : nullptr;
   const PairConstants pc = pp_;
   const double* __restrict reff = nb_reff_.data();
@@ -712,6 +722,7 @@ void Dem::pair_forces() {
         sh[0] = b.sx[c];
         sh[1] = b.sy[c];
         sh[2] = b.sz[c];
+        live[k] = Live::kYes;
         if (i != cur) {
           commit();
           cur = i;
@@ -746,60 +757,91 @@ void Dem::pair_forces() {
       contacts += m;
       m = 0;
     };
+    // Copies what the law reads for the touching entries [0, m) of the batch (b.k, b.i set
+    // by the walk below) into it.
+    auto fill = [&] {
+      for (int c = 0; c < m; ++c) {
+        const std::size_t k = static_cast<std::size_t>(b.k[c]);
+        const std::size_t i = static_cast<std::size_t>(b.i[c]);
+        const std::size_t j = static_cast<std::size_t>(nbj[k]);
+        const double* pi = pos + 4 * i;
+        const double* pj = pos + 4 * j;
+        const double* vi = vel + 6 * i;
+        const double* vj = vel + 6 * j;
+        const double* sh = shear + 3 * k;
+        const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+        b.j[c] = static_cast<std::int32_t>(j);
+        b.dx[c] = dx;
+        b.dy[c] = dy;
+        b.dz[c] = dz;
+        b.r2[c] = dx * dx + dy * dy + dz * dz;
+        b.ri[c] = pi[3];
+        b.rj[c] = pj[3];
+        b.dvx[c] = vi[0] - vj[0];
+        b.dvy[c] = vi[1] - vj[1];
+        b.dvz[c] = vi[2] - vj[2];
+        b.wxi[c] = vi[3];
+        b.wyi[c] = vi[4];
+        b.wzi[c] = vi[5];
+        b.wxj[c] = vj[3];
+        b.wyj[c] = vj[4];
+        b.wzj[c] = vj[5];
+        b.reff[c] = reff[k];
+        b.sqm[c] = sqm[k];
+        b.sx[c] = sh[0];
+        b.sy[c] = sh[1];
+        b.sz[c] = sh[2];
+        if (kHeat && power) {
+          b.mob_n[c] = imass[i] + imass[j];
+          b.mob_t[c] = imass[i] + imass[j] + pi[3] * pi[3] * iinv[i] + pj[3] * pj[3] * iinv[j];
+          b.mob_r[c] = iinv[i] + iinv[j];
+        }
+      }
+    };
+    // The walk tests every list entry for overlap without a branch: each entry's index is
+    // written to the next batch slot, which only a touching entry keeps (m advances), and an
+    // entry that does not touch but holds a tangential history (flagged in live) is listed
+    // in `opened` to be cleared. A row is walked in segments that fit the batch's free slots.
+    std::int32_t opened[detail::kPairBatch];
     for (std::size_t i = i0; i < i1; ++i) {
       const std::int32_t kb = start[i], ke = start[i + 1];
       if (kb == ke) continue;
       const double* pi = pos + 4 * i;
-      const double* vi = vel + 6 * i;
       const double xi = pi[0], yi = pi[1], zi = pi[2], ri = pi[3];
-      for (std::int32_t k = kb; k < ke; ++k) {
-        // The neighbour a few entries on: its position is in cache when its turn comes.
-        if (k + kAhead < total) __builtin_prefetch(pos + 4 * std::size_t(nbj[k + kAhead]));
-        const std::size_t j = static_cast<std::size_t>(nbj[k]);
-        const double* pj = pos + 4 * j;
-        const double dx = xi - pj[0], dy = yi - pj[1], dz = zi - pj[2];
-        const double rj = pj[3];
-        const double rs = ri + rj;
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= rs * rs) {
-          double* sh = shear + 3 * std::size_t(k);
-          if (sh[0] != 0.0 || sh[1] != 0.0 || sh[2] != 0.0) sh[0] = sh[1] = sh[2] = 0.0;
-          continue;
+      const std::int32_t ii = static_cast<std::int32_t>(i);
+      for (std::int32_t k0 = kb; k0 < ke;) {
+        const std::int32_t k1 = std::min<std::int32_t>(ke, k0 + (detail::kPairBatch - m));
+        int no = 0;
+        for (std::int32_t k = k0; k < k1; ++k) {
+          // The neighbour a few entries on: its position is in cache when its turn comes.
+          if (k + kAhead < total) __builtin_prefetch(pos + 4 * std::size_t(nbj[k + kAhead]));
+          const double* pj = pos + 4 * std::size_t(nbj[k]);
+          const double dx = xi - pj[0], dy = yi - pj[1], dz = zi - pj[2];
+          const double rs = ri + pj[3];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const int apart = r2 >= rs * rs;
+          b.k[m] = k;
+          b.i[m] = ii;
+          m += 1 - apart;
+          opened[no] = k;
+          no += apart & static_cast<int>(live[k]);
         }
-        const double* vj = vel + 6 * j;
-        const double* sh = shear + 3 * std::size_t(k);
-        b.k[m] = k;
-        b.i[m] = static_cast<std::int32_t>(i);
-        b.j[m] = static_cast<std::int32_t>(j);
-        b.dx[m] = dx;
-        b.dy[m] = dy;
-        b.dz[m] = dz;
-        b.r2[m] = r2;
-        b.ri[m] = ri;
-        b.rj[m] = rj;
-        b.dvx[m] = vi[0] - vj[0];
-        b.dvy[m] = vi[1] - vj[1];
-        b.dvz[m] = vi[2] - vj[2];
-        b.wxi[m] = vi[3];
-        b.wyi[m] = vi[4];
-        b.wzi[m] = vi[5];
-        b.wxj[m] = vj[3];
-        b.wyj[m] = vj[4];
-        b.wzj[m] = vj[5];
-        b.reff[m] = reff[k];
-        b.sqm[m] = sqm[k];
-        b.sx[m] = sh[0];
-        b.sy[m] = sh[1];
-        b.sz[m] = sh[2];
-        if (kHeat && power) {
-          b.mob_n[m] = imass[i] + imass[j];
-          b.mob_t[m] = imass[i] + imass[j] + ri * ri * iinv[i] + rj * rj * iinv[j];
-          b.mob_r[m] = iinv[i] + iinv[j];
+        for (int q = 0; q < no; ++q) {
+          const std::size_t k = static_cast<std::size_t>(opened[q]);
+          shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
+          live[k] = Live::kNo;
         }
-        if (++m == detail::kPairBatch) flush();
+        k0 = k1;
+        if (m == detail::kPairBatch) {
+          fill();
+          flush();
+        }
       }
     }
-    if (m > 0) flush();
+    if (m > 0) {
+      fill();
+      flush();
+    }
     commit();
     tsum_[static_cast<std::size_t>(t)].pair_contacts = contacts;
     tsum_[static_cast<std::size_t>(t)].dissipated_power = dissipated;

@@ -151,6 +151,8 @@ class Dem {
   void init_grid();
   void build_lists();
   void precompute_pairs();
+  // Sets nb_live_ from the tangential histories (after a build, a load or a restore).
+  void flag_live_histories();
   void reorder();
   // Re-orders to new_to_old (new index k is old new_to_old[k]); old indices it does not list
   // are dropped, with their histories. Rebuilds the lists.
@@ -203,7 +205,13 @@ class Dem {
 
   // Half neighbour list (j > i, sorted), with per-entry tangential history and heat sums.
   std::vector<std::int32_t> nb_start_, nb_j_;
-  std::vector<double> nb_shear_;          // 3 per entry
+  std::vector<double> nb_shear_;  // 3 per entry
+  // kYes where an entry may hold a nonzero tangential history: an entry that stops touching
+  // has its history cleared when flagged, without reading the history itself. (A scoped enum,
+  // not a char type, so that storing a flag does not alias every other array for the
+  // compiler.)
+  enum class Live : std::uint8_t { kNo = 0, kYes = 1 };
+  std::vector<Live> nb_live_;
   std::vector<double> nb_reff_, nb_sqm_;  // R* and sqrt(m*) per entry
   std::vector<double> nb_heat_;           // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
   std::vector<double> x0_, y0_, z0_;      // positions at the last build
