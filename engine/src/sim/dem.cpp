@@ -298,11 +298,13 @@ void Dem::precompute_pairs() {
   const std::size_t n = p_.size();
   nb_reff_.resize(nb_j_.size());
   nb_sqm_.resize(nb_j_.size());
+  nb_i_.resize(nb_j_.size());
   const std::size_t rows = nb_start_.empty() ? 0 : std::min(n, nb_start_.size() - 1);
 #pragma omp parallel for num_threads(s_.threads) schedule(static)
   for (std::size_t i = 0; i < rows; ++i)
     for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(nb_j_[k]);
+      nb_i_[k] = static_cast<std::int32_t>(i);
       const double ri = p_.radius[i], rj = p_.radius[j], mi = p_.mass[i], mj = p_.mass[j];
       nb_reff_[k] = ri * rj / (ri + rj);
       nb_sqm_[k] = std::sqrt(mi * mj / (mi + mj));
@@ -801,41 +803,39 @@ void Dem::pair_forces() {
     // The walk tests every list entry for overlap without a branch: each entry's index is
     // written to the next batch slot, which only a touching entry keeps (m advances), and an
     // entry that does not touch but holds a tangential history (flagged in live) is listed
-    // in `opened` to be cleared. A row is walked in segments that fit the batch's free slots.
+    // in `opened` to be cleared. The thread's entries are walked in one sequence (each
+    // entry's particle i from nbi), in pieces that fit the batch's free slots.
     std::int32_t opened[detail::kPairBatch];
-    for (std::size_t i = i0; i < i1; ++i) {
-      const std::int32_t kb = start[i], ke = start[i + 1];
-      if (kb == ke) continue;
-      const double* pi = pos + 4 * i;
-      const double xi = pi[0], yi = pi[1], zi = pi[2], ri = pi[3];
-      const std::int32_t ii = static_cast<std::int32_t>(i);
-      for (std::int32_t k0 = kb; k0 < ke;) {
-        const std::int32_t k1 = std::min<std::int32_t>(ke, k0 + (detail::kPairBatch - m));
-        int no = 0;
-        for (std::int32_t k = k0; k < k1; ++k) {
-          // The neighbour a few entries on: its position is in cache when its turn comes.
-          if (k + kAhead < total) __builtin_prefetch(pos + 4 * std::size_t(nbj[k + kAhead]));
-          const double* pj = pos + 4 * std::size_t(nbj[k]);
-          const double dx = xi - pj[0], dy = yi - pj[1], dz = zi - pj[2];
-          const double rs = ri + pj[3];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          const int apart = r2 >= rs * rs;
-          b.k[m] = k;
-          b.i[m] = ii;
-          m += 1 - apart;
-          opened[no] = k;
-          no += apart & static_cast<int>(live[k]);
-        }
-        for (int q = 0; q < no; ++q) {
-          const std::size_t k = static_cast<std::size_t>(opened[q]);
-          shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
-          live[k] = Live::kNo;
-        }
-        k0 = k1;
-        if (m == detail::kPairBatch) {
-          fill();
-          flush();
-        }
+    const std::int32_t* nbi = nb_i_.data();
+    const std::int32_t kend = start[i1];
+    for (std::int32_t k0 = start[i0]; k0 < kend;) {
+      const std::int32_t k1 = std::min<std::int32_t>(kend, k0 + (detail::kPairBatch - m));
+      int no = 0;
+      for (std::int32_t k = k0; k < k1; ++k) {
+        // The neighbour a few entries on: its position is in cache when its turn comes.
+        if (k + kAhead < total) __builtin_prefetch(pos + 4 * std::size_t(nbj[k + kAhead]));
+        const std::int32_t i = nbi[k];
+        const double* pi = pos + 4 * std::size_t(i);
+        const double* pj = pos + 4 * std::size_t(nbj[k]);
+        const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+        const double rs = pi[3] + pj[3];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const int apart = r2 >= rs * rs;
+        b.k[m] = k;
+        b.i[m] = i;
+        m += 1 - apart;
+        opened[no] = k;
+        no += apart & static_cast<int>(live[k]);
+      }
+      for (int q = 0; q < no; ++q) {
+        const std::size_t k = static_cast<std::size_t>(opened[q]);
+        shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
+        live[k] = Live::kNo;
+      }
+      k0 = k1;
+      if (m == detail::kPairBatch) {
+        fill();
+        flush();
       }
     }
     if (m > 0) {

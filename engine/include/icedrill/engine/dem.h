@@ -213,6 +213,7 @@ class Dem {
   enum class Live : std::uint8_t { kNo = 0, kYes = 1 };
   std::vector<Live> nb_live_;
   std::vector<double> nb_reff_, nb_sqm_;  // R* and sqrt(m*) per entry
+  std::vector<std::int32_t> nb_i_;        // the entry's row (particle i)
   std::vector<double> nb_heat_;           // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
   std::vector<double> x0_, y0_, z0_;      // positions at the last build
   // Per-particle wall history: cylinder, floor (3 each) and their ∫a dt.
