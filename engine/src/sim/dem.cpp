@@ -689,7 +689,8 @@ void Dem::pair_forces() {
     hi = std::min(hi, na);
     const std::size_t lo = std::min(i0, hi);
     buffer_rows_[static_cast<std::size_t>(t)] = {lo, hi};
-    std::fill(f + 6 * lo, f + 6 * hi, 0.0);
+    // The rows are zero: every row a step writes lies in some thread's [lo, hi), is read by
+    // the reduction below and cleared there (and a resize keeps zeros zero).
     std::int64_t contacts = 0;
     double dissipated = 0.0;
     // Dissipated power only where the heat side turns it into friction heat.
@@ -852,13 +853,14 @@ void Dem::pair_forces() {
       for (int u = 0; u < T; ++u) {
         const auto [ulo, uhi] = buffer_rows_[static_cast<std::size_t>(u)];
         if (q < ulo || q >= uhi) continue;  // a row that thread never touched
-        const double* buf = tbuf_.data() + (std::size_t(u) * n + q) * 6;
+        double* buf = tbuf_.data() + (std::size_t(u) * n + q) * 6;
         a0 += buf[0];
         a1 += buf[1];
         a2 += buf[2];
         a3 += buf[3];
         a4 += buf[4];
         a5 += buf[5];
+        std::fill_n(buf, 6, 0.0);
       }
       p_.fx[q] = a0;
       p_.fy[q] = a1;
