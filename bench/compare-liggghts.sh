@@ -3,7 +3,7 @@
 # step count, one core each:
 #   (a) the settled reference bed (~18.7k spheres) at rest in the bucket with its walls;
 #   (b) the auger plunging into the same bed (40,000 steps, 18 mm), run by icedrill twice:
-#       as is, and with the far field frozen (bed.freeze: more than 35 mm below the bit,
+#       as is, and with the far field frozen (bed.freeze: more than FREEZE_BELOW_MM below the bit,
 #       thawed as it descends), which counts for the speed only if its drill torque stays
 #       within 5 % of the unfrozen run's.
 # Both codes start from the bed that icedrill settled and exported as a LIGGGHTS data file
@@ -32,11 +32,13 @@ cd "$work"
 cp "$here"/liggghts/case_bed.json "$here"/liggghts/case_drill.json "$here"/liggghts/in.bed \
    "$here"/liggghts/in.drill .
 # (b) with the far field frozen: the same scenario plus bed.freeze (the bed cache ignores it),
-# everything more than 35 mm below the bit, thawed as the bit descends (follow_drill).
-python3 - <<'PY'
-import json
+# everything more than FREEZE_BELOW_MM (default 60) below the bit, thawed as the bit descends
+# (follow_drill). 35 mm raised the torque by 15 +- 9 % over four bed seeds, 60 mm changed it by
+# 1.6 +- 2.5 % (bench/README.md, "Session 15: the frozen far field on four bed seeds").
+python3 - "${FREEZE_BELOW_MM:-60}" <<'PY'
+import json, sys
 d = json.load(open("case_drill.json"))
-d["bed"]["freeze"] = {"enabled": True, "radius_mm": 1000.0, "below_mm": 35.0,
+d["bed"]["freeze"] = {"enabled": True, "radius_mm": 1000.0, "below_mm": float(sys.argv[1]),
                       "follow_drill": True}
 json.dump(d, open("case_drill_frozen.json", "w"), indent=1)
 PY
