@@ -33,8 +33,10 @@ cp "$here"/liggghts/case_bed.json "$here"/liggghts/case_drill.json "$here"/liggg
    "$here"/liggghts/in.drill .
 # (b) with the far field frozen: the same scenario plus bed.freeze (the bed cache ignores it),
 # everything more than FREEZE_BELOW_MM (default 60) below the bit, thawed as the bit descends
-# (follow_drill). 35 mm raised the torque by 15 +- 9 % over four bed seeds, 60 mm changed it by
-# 1.6 +- 2.5 % (bench/README.md, "Session 15: the frozen far field on four bed seeds").
+# (follow_drill). Over bed seeds the freeze raises the torque (35 mm: +15 +- 9 % over four
+# seeds; 60 mm: +10 +- 3.5 % over eight, bench/README.md "Session 15: the frozen far field on
+# bed seeds"), which one seed's comparison cannot show; so case (b)'s speed line uses the free
+# run unless FROZEN_COUNTS=1 says a study over seeds has put the frozen run's torque within 5 %.
 python3 - "${FREEZE_BELOW_MM:-60}" <<'PY'
 import json, sys
 d = json.load(open("case_drill.json"))
@@ -84,7 +86,7 @@ for ((rep = 1; rep <= REPS; ++rep)); do
 done
 
 python3 - "$steps_a" "$steps_b" "$win_b" "$REPS" "$CASES" <<'PY'
-import csv, json, re, statistics, sys
+import csv, json, os, re, statistics, sys
 steps = {"a": int(sys.argv[1]), "b": int(sys.argv[2])}
 win = int(sys.argv[3])
 reps = range(1, int(sys.argv[4]) + 1)
@@ -178,7 +180,9 @@ for case in cases:
               f"torque {tqf:.6g} +- {tqf_se:.2g} vs {tq:.6g} unfrozen (rel.diff {100*relf:.2f}%, "
               f"{'within' if relf <= 0.05 else 'OUTSIDE'} 5%); loop CPU s {fr_cpu:.3f}, "
               f"2-thread speed-up {fr_speedup:.2f}x")
-        if relf <= 0.05:
+        print(f"case (b) frozen far field: icedrill={ps/fr_cpu:.4g} liggghts={ps/lig_cpu:.4g} "
+              f"ratio={lig_cpu/fr_cpu:.3f} (the speed line counts it only with FROZEN_COUNTS=1)")
+        if os.environ.get("FROZEN_COUNTS") == "1":
             ice_cpu, label = fr_cpu, " (frozen far field)"
     print(f"case ({case}) {n} particles x {st} steps, medians of {len(reps)}; loop CPU s: "
           f"icedrill {ice_cpu:.3f}, liggghts {lig_cpu:.3f}; loop wall s: icedrill {ice_wall:.3f} "
