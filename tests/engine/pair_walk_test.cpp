@@ -29,10 +29,9 @@ DemSettings still(double r_min) {
 }
 
 // Hertz's elastic normal force for two spheres of the soil: 4/3 E* sqrt(R*) δ^(3/2), with
-// E = 2 G (1 + ν) and 1/E* = 2 (1 − ν²)/E.
+// 1/E* = 2 (1 − ν²)/E.
 double hertz_force(double r1, double r2, double overlap) {
-  const double e = 2.0 * kSoil.shear_modulus * (1.0 + kSoil.poisson);
-  const double e_star = e / (2.0 * (1.0 - kSoil.poisson * kSoil.poisson));
+  const double e_star = kSoil.youngs() / (2.0 * (1.0 - kSoil.poisson * kSoil.poisson));
   const double r_star = r1 * r2 / (r1 + r2);
   return 4.0 / 3.0 * e_star * std::sqrt(r_star) * std::pow(overlap, 1.5);
 }

@@ -761,7 +761,8 @@ void Dem::pair_forces() {
       m = 0;
     };
     // Copies what the law reads for the touching entries [0, m) of the batch (b.k, b.i set
-    // by the walk below) into it.
+    // by the walk below) into it. The separation is computed again here: carrying it over
+    // from the walk (four more stores per entry) measured no faster.
     auto fill = [&] {
       for (int c = 0; c < m; ++c) {
         const std::size_t k = static_cast<std::size_t>(b.k[c]);
