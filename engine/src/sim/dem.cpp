@@ -22,9 +22,10 @@ namespace {
 inline bool nonzero3(const double* s) {
   return s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0;
 }
-inline bool nonzero5(const double* s) {
-  return s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0 || s[3] != 0.0 || s[4] != 0.0;
+inline bool nonzero4(const double* s) {
+  return s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0 || s[3] != 0.0;
 }
+inline bool nonzero5(const double* s) { return s[0] != 0.0 || nonzero4(s + 1); }
 
 // Interleaves the low 21 bits of three integers (Morton / Z-order key).
 std::uint64_t spread3(std::uint64_t v) {
@@ -444,7 +445,7 @@ void Dem::apply_order(std::span<const std::int32_t> new_to_old) {
   for (std::size_t i = 0; i < n; ++i)
     for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
       if (!nonzero3(&nb_shear_[3 * std::size_t(k)]) &&
-          (!s_.accumulate_heat || !nonzero5(&nb_heat_[5 * std::size_t(k)])))
+          !has_heat(static_cast<std::size_t>(k)))
         continue;
       std::int32_t a = old_to_new[i], b = old_to_new[static_cast<std::size_t>(nb_j_[k])];
       if (a == kGone || b == kGone) continue;
@@ -455,9 +456,11 @@ void Dem::apply_order(std::span<const std::int32_t> new_to_old) {
   std::sort(carry.begin(), carry.end(),
             [](const Carry& u, const Carry& v) { return u.a != v.a ? u.a < v.a : u.b < v.b; });
   // build_lists with an explicit carry: emulate by temporarily swapping in carried data.
-  std::vector<double> old_shear = std::move(nb_shear_), old_heat = std::move(nb_heat_);
+  std::vector<double> old_shear = std::move(nb_shear_), old_adt = std::move(nb_adt_),
+                      old_pow = std::move(nb_pow_);
   nb_shear_.clear();
-  nb_heat_.clear();
+  nb_adt_.clear();
+  nb_pow_.clear();
   nb_start_.assign(m + 1, 0);
   nb_j_.clear();
   // Build a temporary list holding only the carried entries, sorted, so that
@@ -467,14 +470,17 @@ void Dem::apply_order(std::span<const std::int32_t> new_to_old) {
   for (std::size_t i = 0; i < m; ++i) nb_start_[i + 1] = nb_start_[i] + cnt[i + 1];
   nb_j_.resize(carry.size());
   nb_shear_.resize(3 * carry.size());
-  nb_heat_.resize(s_.accumulate_heat ? 5 * carry.size() : 0);
+  nb_adt_.resize(s_.accumulate_heat ? carry.size() : 0);
+  nb_pow_.resize(s_.accumulate_heat ? 4 * carry.size() : 0);
   for (std::size_t q = 0; q < carry.size(); ++q) {
     const Carry& c = carry[q];
     nb_j_[q] = c.b;
     const double sg = c.flip ? -1.0 : 1.0;
     for (int d = 0; d < 3; ++d) nb_shear_[3 * q + d] = sg * old_shear[3 * std::size_t(c.k) + d];
-    if (s_.accumulate_heat)
-      for (int d = 0; d < 5; ++d) nb_heat_[5 * q + d] = old_heat[5 * std::size_t(c.k) + d];
+    if (s_.accumulate_heat) {
+      nb_adt_[q] = old_adt[std::size_t(c.k)];
+      for (int d = 0; d < 4; ++d) nb_pow_[4 * q + d] = old_pow[4 * std::size_t(c.k) + d];
+    }
   }
   build_lists();
   if (on_permute_) on_permute_(new_to_old);
@@ -572,7 +578,8 @@ void Dem::build_lists() {
   }
   // Carry history (and heat sums) from the old list; entries that are gone spill their heat.
   const std::size_t m = nbj.size();
-  std::vector<double> shear(3 * m, 0.0), heat(s_.accumulate_heat ? 5 * m : 0, 0.0);
+  std::vector<double> shear(3 * m, 0.0), adt(s_.accumulate_heat ? m : 0, 0.0),
+      pw(s_.accumulate_heat ? 4 * m : 0, 0.0);
   if (!nb_start_.empty() && nb_start_.size() == n + 1) {
     // Rows are independent: contiguous ranges per thread, the spilled heat of each range kept
     // apart and appended in range order (the order of a serial pass).
@@ -589,8 +596,8 @@ void Dem::build_lists() {
         const std::int32_t eo = nb_start_[i + 1], en = start[i + 1];
         while (ko < eo) {
           const std::size_t uo = static_cast<std::size_t>(ko);
-          const bool has_heat = s_.accumulate_heat && nonzero5(&nb_heat_[5 * uo]);
-          if (!has_heat && !nonzero3(&nb_shear_[3 * uo])) {
+          const bool heated = has_heat(uo);
+          if (!heated && !nonzero3(&nb_shear_[3 * uo])) {
             ++ko;
             continue;
           }
@@ -598,12 +605,14 @@ void Dem::build_lists() {
           if (kn < en && nbj[static_cast<std::size_t>(kn)] == nb_j_[uo]) {
             const std::size_t un = static_cast<std::size_t>(kn);
             for (int d = 0; d < 3; ++d) shear[3 * un + d] = nb_shear_[3 * uo + d];
-            if (s_.accumulate_heat)
-              for (int d = 0; d < 5; ++d) heat[5 * un + d] = nb_heat_[5 * uo + d];
-          } else if (has_heat) {
-            const double* h = &nb_heat_[5 * uo];
-            out.push_back({static_cast<std::int32_t>(i), nb_j_[uo], h[0], h[1] + h[2] + h[3] + h[4],
-                           h[1], h[2], h[3], h[4]});
+            if (s_.accumulate_heat) {
+              adt[un] = nb_adt_[uo];
+              for (int d = 0; d < 4; ++d) pw[4 * un + d] = nb_pow_[4 * uo + d];
+            }
+          } else if (heated) {
+            const double* h = &nb_pow_[4 * uo];
+            out.push_back({static_cast<std::int32_t>(i), nb_j_[uo], nb_adt_[uo],
+                           h[0] + h[1] + h[2] + h[3], h[0], h[1], h[2], h[3]});
           }
           ++ko;
         }
@@ -615,7 +624,8 @@ void Dem::build_lists() {
   nb_j_ = std::move(nbj);
   find_body_candidates();
   nb_shear_ = std::move(shear);
-  nb_heat_ = std::move(heat);
+  nb_adt_ = std::move(adt);
+  nb_pow_ = std::move(pw);
   precompute_pairs();
   tsum_.assign(static_cast<std::size_t>(s_.threads), StepTotals{});
 }
@@ -658,7 +668,8 @@ void Dem::pair_forces() {
   const std::int32_t* nbj = nb_j_.data();
   double* __restrict shear = nb_shear_.data();
   Live* __restrict live = nb_live_.data();
-  double* __restrict heat = kHeat ? nb_heat_.data() : nullptr;
+  double* __restrict adt = kHeat ? nb_adt_.data() : nullptr;
+  double* __restrict pw = kHeat ? nb_pow_.data() : nullptr;
   const PairConstants pc = pp_;
   const double* __restrict reff = nb_reff_.data();
   const double* __restrict sqm = nb_sqm_.data();
@@ -746,13 +757,13 @@ void Dem::pair_forces() {
           fj[5] += b.tjz[c];
         }
         if constexpr (kHeat) {
-          double* hk = heat + 5 * k;
-          hk[0] += b.a[c] * dt;
+          adt[k] += b.a[c] * dt;
           if (power) {
-            hk[1] += b.p_slide[c] * dt;
-            hk[2] += b.p_ndamp[c] * dt;
-            hk[3] += b.p_tdamp[c] * dt;
-            hk[4] += b.p_roll[c] * dt;
+            double* hk = pw + 4 * k;
+            hk[0] += b.p_slide[c] * dt;
+            hk[1] += b.p_ndamp[c] * dt;
+            hk[2] += b.p_tdamp[c] * dt;
+            hk[3] += b.p_roll[c] * dt;
             dissipated += b.p_slide[c] + b.p_ndamp[c] + b.p_tdamp[c] + b.p_roll[c];
           }
         }
@@ -1117,7 +1128,7 @@ void Dem::body_forces() {
                        dwz = hj * (p_.tz[i] + tz);
           for (int q = 0; q < nd; ++q) {
             const Deferred& e = deferred[q];
-            const FullStepKick kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
+            const FullStepKick full_kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
                                     dvy - ri * (dwz * e.nx - dwx * e.nz),
                                     dvz - ri * (dwx * e.ny - dwy * e.nx),
                                     dwx,
@@ -1125,7 +1136,7 @@ void Dem::body_forces() {
                                     dwz};
             double sh[3] = {e.shear[0], e.shear[1], e.shear[2]};
             hertz_mindlin<true>(pd, e.nx, e.ny, e.nz, e.delta, ri, smi, e.vrx, e.vry, e.vrz, e.wrx,
-                                e.wry, e.wrz, dt, sh, cf, kick);
+                                e.wry, e.wrz, dt, sh, cf, full_kick);
             if (e.heat != nullptr) {
               e.heat[1] += cf.power.sliding * dt;
               e.heat[2] += cf.power.normal_damping * dt;
@@ -1257,11 +1268,13 @@ void Dem::take_thermal(ThermalStepInput& out) {
   if (s_.accumulate_heat) {
     for (std::size_t i = 0; i < n; ++i)
       for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
-        double* h = &nb_heat_[5 * std::size_t(k)];
-        if (!nonzero5(h)) continue;
-        out.pairs.push_back({static_cast<std::int32_t>(i), nb_j_[k], h[0],
-                             h[1] + h[2] + h[3] + h[4], h[1], h[2], h[3], h[4]});
-        std::fill(h, h + 5, 0.0);
+        const std::size_t u = static_cast<std::size_t>(k);
+        double* h = &nb_pow_[4 * u];
+        if (nb_adt_[u] == 0.0 && !nonzero4(h)) continue;
+        out.pairs.push_back({static_cast<std::int32_t>(i), nb_j_[k], nb_adt_[u],
+                             h[0] + h[1] + h[2] + h[3], h[0], h[1], h[2], h[3]});
+        nb_adt_[u] = 0.0;
+        std::fill(h, h + 4, 0.0);
       }
     for (std::size_t u = 0; u < kMeshSlots * n; ++u) {
       double* h = &mesh_heat_[6 * u];
@@ -1292,7 +1305,21 @@ void Dem::take_thermal(ThermalStepInput& out) {
 // heat side integrates, in their order, so that a restarted heat run sums them alike).
 constexpr std::uint64_t kStateV1 = 0x69636564726c6331ULL, kStateV2 = 0x69636564726c6332ULL;
 
+bool Dem::has_heat(std::size_t k) const {
+  return s_.accumulate_heat && (nb_adt_[k] != 0.0 || nonzero4(&nb_pow_[4 * k]));
+}
+
 void Dem::save(std::ostream& o) const {
+  // The file keeps the entries' heat sums interleaved, 5 per entry (∫a dt, then the four
+  // power channels), as every checkpoint version has.
+  const std::vector<double> nb_heat = [&] {
+    std::vector<double> v(nb_adt_.size() * 5);
+    for (std::size_t k = 0; k < nb_adt_.size(); ++k) {
+      v[5 * k] = nb_adt_[k];
+      for (int d = 0; d < 4; ++d) v[5 * k + 1 + d] = nb_pow_[4 * k + d];
+    }
+    return v;
+  }();
   const std::uint64_t magic = kStateV2;
   write_pod(o, magic);
   write_pod(o, step_);
@@ -1303,7 +1330,7 @@ void Dem::save(std::ostream& o) const {
        {&p_.x,           &p_.y,         &p_.z,      &p_.vx,      &p_.vy,       &p_.vz,
         &p_.wx,          &p_.wy,        &p_.wz,     &p_.fx,      &p_.fy,       &p_.fz,
         &p_.tx,          &p_.ty,        &p_.tz,     &p_.radius,  &p_.mass,     &p_.inv_mass,
-        &p_.inv_inertia, &nb_shear_,    &nb_heat_,  &x0_,        &y0_,         &z0_,
+        &p_.inv_inertia, &nb_shear_,    &nb_heat,   &x0_,        &y0_,         &z0_,
         &wall_shear_,    &floor_shear_, &wall_adt_, &floor_adt_, &mesh_shear_, &mesh_heat_})
     write_vec(o, *v);
   write_vec(o, p_.material);
@@ -1327,11 +1354,12 @@ void Dem::load(std::istream& in) {
   read_pod(in, work_);
   int threads = 0;
   read_pod(in, threads);
+  std::vector<double> nb_heat;  // 5 per entry, interleaved (save)
   for (auto* v :
        {&p_.x,           &p_.y,         &p_.z,      &p_.vx,      &p_.vy,       &p_.vz,
         &p_.wx,          &p_.wy,        &p_.wz,     &p_.fx,      &p_.fy,       &p_.fz,
         &p_.tx,          &p_.ty,        &p_.tz,     &p_.radius,  &p_.mass,     &p_.inv_mass,
-        &p_.inv_inertia, &nb_shear_,    &nb_heat_,  &x0_,        &y0_,         &z0_,
+        &p_.inv_inertia, &nb_shear_,    &nb_heat,   &x0_,        &y0_,         &z0_,
         &wall_shear_,    &floor_shear_, &wall_adt_, &floor_adt_, &mesh_shear_, &mesh_heat_})
     read_vec(in, *v);
   read_vec(in, p_.material);
@@ -1345,9 +1373,14 @@ void Dem::load(std::istream& in) {
   totals_ = st.totals();
   // A state saved without heat (a settled bed) carries no per-entry heat sums; a Dem that
   // accumulates them needs one zeroed slot per list entry (heat side, issue 5).
-  if (s_.accumulate_heat && nb_heat_.size() != 5 * nb_j_.size())
-    nb_heat_.assign(5 * nb_j_.size(), 0.0);
-  if (!s_.accumulate_heat) nb_heat_.clear();
+  const std::size_t entries = nb_j_.size();
+  nb_adt_.assign(s_.accumulate_heat ? entries : 0, 0.0);
+  nb_pow_.assign(s_.accumulate_heat ? 4 * entries : 0, 0.0);
+  if (s_.accumulate_heat && nb_heat.size() == 5 * entries)
+    for (std::size_t k = 0; k < entries; ++k) {
+      nb_adt_[k] = nb_heat[5 * k];
+      for (int d = 0; d < 4; ++d) nb_pow_[4 * k + d] = nb_heat[5 * k + 1 + d];
+    }
   init_grid();
   precompute_pairs();
   count_active();

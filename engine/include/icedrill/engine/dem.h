@@ -214,7 +214,11 @@ class Dem {
   std::vector<Live> nb_live_;
   std::vector<double> nb_reff_, nb_sqm_;  // R* and sqrt(m*) per entry
   std::vector<std::int32_t> nb_i_;        // the entry's row (particle i)
-  std::vector<double> nb_heat_;           // 5 per entry: ∫a dt, sliding, n-damp, t-damp, rolling
+  // Heat sums per entry (heat side only): ∫a dt, one per entry, apart from the four power
+  // channels (sliding, n-damp, t-damp, rolling; 4 per entry), so that conduction alone
+  // streams 8 bytes a touching entry instead of 40.
+  std::vector<double> nb_adt_, nb_pow_;
+  bool has_heat(std::size_t k) const;
   std::vector<double> x0_, y0_, z0_;      // positions at the last build
   // Per-particle wall history: cylinder, floor (3 each) and their ∫a dt.
   std::vector<double> wall_shear_, floor_shear_, wall_adt_, floor_adt_;
