@@ -1,9 +1,11 @@
 // The pair loop's walk over the neighbour list (Dem::pair_forces): every touching entry is
 // evaluated once, however the entries fall into batches, entries that do not touch give no
-// force, and a contact that opens forgets its tangential spring.
+// force, a contact that opens forgets its tangential spring, and the heat sums it keeps per
+// entry survive a checkpoint taken in the middle of a thermal step.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 #include <vector>
 
 #include "icedrill/engine/dem.h"
@@ -135,6 +137,48 @@ TEST(PairWalk, AContactThatOpensForgetsItsTangentialSpring) {
   EXPECT_GT(q.fx[b], 0.0);
   EXPECT_EQ(q.fy[b], 0.0);
   EXPECT_EQ(q.fz[b], 0.0);
+}
+
+// The per-entry heat sums (∫a dt and the four power channels, kept in separate arrays and
+// stored interleaved in a checkpoint) of a sliding contact, saved half-way through a thermal
+// step: the Dem loaded from the checkpoint hands over, at the end of the step, exactly what
+// the one that ran on hands over.
+TEST(PairWalk, HeatSumsSurviveACheckpointInsideAThermalStep) {
+  constexpr double kR = 0.001, kOverlap = 1e-6;
+  Particles p;
+  p.add(0.0, 0.0, 0.0, kR, kSoil.density);
+  p.add(2.0 * kR - kOverlap, 0.0, 0.0, kR, kSoil.density);
+  p.vy[1] = 0.01;
+  DemSettings s = still(kR);
+  s.accumulate_heat = true;
+  s.accumulate_power = true;
+  auto make = [&] {
+    return Dem(p, kSoil, kSoil, DampingModel::kCalibrated, s, no_container(), DrillSettings{});
+  };
+  Dem ran = make();
+  ran.run(10);
+  std::stringstream checkpoint;
+  ran.save(checkpoint);
+  Dem loaded = make();
+  loaded.load(checkpoint);
+  ran.run(10);
+  loaded.run(10);
+  ThermalStepInput a, b;
+  ran.take_thermal(a);
+  loaded.take_thermal(b);
+  ASSERT_EQ(a.pairs.size(), 1u);
+  ASSERT_EQ(b.pairs.size(), 1u);
+  const PairExchange &x = a.pairs[0], &y = b.pairs[0];
+  // The contact slid and was damped: every sum the test compares is not zero.
+  ASSERT_GT(x.radius_time, 0.0);
+  ASSERT_GT(x.sliding + x.tangential_damping, 0.0);
+  ASSERT_GT(x.normal_damping, 0.0);
+  EXPECT_EQ(x.radius_time, y.radius_time);
+  EXPECT_EQ(x.energy, y.energy);
+  EXPECT_EQ(x.sliding, y.sliding);
+  EXPECT_EQ(x.normal_damping, y.normal_damping);
+  EXPECT_EQ(x.tangential_damping, y.tangential_damping);
+  EXPECT_EQ(x.rolling, y.rolling);
 }
 
 }  // namespace

@@ -25,7 +25,9 @@ inline bool nonzero3(const double* s) {
 inline bool nonzero4(const double* s) {
   return s[0] != 0.0 || s[1] != 0.0 || s[2] != 0.0 || s[3] != 0.0;
 }
-inline bool nonzero5(const double* s) { return s[0] != 0.0 || nonzero4(s + 1); }
+inline bool nonzero5(const double* s) {
+  return s[0] != 0.0 || nonzero4(s + 1);
+}
 
 // Interleaves the low 21 bits of three integers (Morton / Z-order key).
 std::uint64_t spread3(std::uint64_t v) {
@@ -444,8 +446,7 @@ void Dem::apply_order(std::span<const std::int32_t> new_to_old) {
   std::vector<Carry> carry;
   for (std::size_t i = 0; i < n; ++i)
     for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
-      if (!nonzero3(&nb_shear_[3 * std::size_t(k)]) &&
-          !has_heat(static_cast<std::size_t>(k)))
+      if (!nonzero3(&nb_shear_[3 * std::size_t(k)]) && !has_heat(static_cast<std::size_t>(k)))
         continue;
       std::int32_t a = old_to_new[i], b = old_to_new[static_cast<std::size_t>(nb_j_[k])];
       if (a == kGone || b == kGone) continue;
@@ -1128,7 +1129,7 @@ void Dem::body_forces() {
                        dwz = hj * (p_.tz[i] + tz);
           for (int q = 0; q < nd; ++q) {
             const Deferred& e = deferred[q];
-            const FullStepKick full_kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
+            const FullStepKick kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
                                     dvy - ri * (dwz * e.nx - dwx * e.nz),
                                     dvz - ri * (dwx * e.ny - dwy * e.nx),
                                     dwx,
@@ -1136,7 +1137,7 @@ void Dem::body_forces() {
                                     dwz};
             double sh[3] = {e.shear[0], e.shear[1], e.shear[2]};
             hertz_mindlin<true>(pd, e.nx, e.ny, e.nz, e.delta, ri, smi, e.vrx, e.vry, e.vrz, e.wrx,
-                                e.wry, e.wrz, dt, sh, cf, full_kick);
+                                e.wry, e.wrz, dt, sh, cf, kick);
             if (e.heat != nullptr) {
               e.heat[1] += cf.power.sliding * dt;
               e.heat[2] += cf.power.normal_damping * dt;
