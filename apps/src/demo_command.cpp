@@ -98,8 +98,9 @@ void run_demo(const DemoArgs& a) {
   if (fs::exists(dir, e) && !fs::is_empty(dir, e))
     throw core::InputError("demo folder " + dir.string() + " exists and is not empty", "-o",
                            "remove it or choose another -o folder");
-  fs::create_directories(dir / "figures");
-  fs::create_directories(dir / "logs");
+  core::make_output_folder(dir);
+  core::make_output_folder(dir / "figures");
+  core::make_output_folder(dir / "logs");
   const demo::DemoSetup setup = demo::demo_setup(a.quick);
   auto sc = setup.scenario;
   sc["bed"]["cache_dir"] = (dir / "bed-cache").string();

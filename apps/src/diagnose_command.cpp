@@ -14,6 +14,7 @@
 
 #include "cli_util.h"
 #include "command_registry.h"
+#include "icedrill/core/atomic_file.h"
 #include "icedrill/core/error.h"
 #include "icedrill/core/json_io.h"
 #include "icedrill/diagnose/attribution.h"
@@ -138,7 +139,7 @@ void export_lanes(const DiagnoseArgs& a) {
     throw core::InputError("--export-lanes needs -o DIR", "icedrill diagnose",
                            "give the folder for the lanes' CSV files");
   const auto lanes = diagnose::read_run_heat_series(a.export_lanes);
-  std::filesystem::create_directories(a.out);
+  core::make_output_folder(a.out);
   core::Json written = core::Json::array();
   for (const auto& [name, series] : lanes) {
     const std::string path = (std::filesystem::path(a.out) / (name + ".csv")).string();

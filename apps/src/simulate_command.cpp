@@ -8,6 +8,7 @@
 
 #include "cli_util.h"
 #include "command_registry.h"
+#include "icedrill/core/atomic_file.h"
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/engine/bed.h"
@@ -73,6 +74,9 @@ void run(const SimulateArgs& a) {
   if (a.output.empty())
     throw core::InputError("no output file given", "command line",
                            "add -o run.h5 (or --dry-run to only plan the run)");
+  // Every file the run writes is checked before it starts, not found unwritable at its end.
+  core::check_output_file(a.output);
+  if (!a.series_csv.empty()) core::check_output_file(a.series_csv);
   engine::RunOptions opt;
   opt.threads = a.threads;
   opt.progress = !a.json;

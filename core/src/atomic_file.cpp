@@ -43,11 +43,29 @@ void discard_temp(const fs::path& temp) noexcept {
   fs::remove(temp, ec);
 }
 
-static void check_parent(const fs::path& path) {
-  fs::path parent = path.parent_path();
-  if (!parent.empty() && !fs::is_directory(parent)) {
+void check_output_file(const fs::path& path) {
+  std::error_code ec;
+  const fs::path parent = path.parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec)) {
     throw InputError("output folder '" + parent.string() + "' does not exist", path.string(),
                      "create it first or choose another output path");
+  }
+  if (fs::is_directory(path, ec)) {
+    throw InputError("output '" + path.string() + "' is a folder", "output path",
+                     "give the path of a file to write");
+  }
+}
+
+void make_output_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw InputError("output folder '" + dir.string() + "' is a file", "output path",
+                     "give the path of a folder (it is made if it does not exist)");
+  }
+  fs::create_directories(dir, ec);
+  if (ec) {
+    throw InputError("cannot create output folder '" + dir.string() + "'", ec.message(),
+                     "choose a writable folder");
   }
 }
 
@@ -58,7 +76,7 @@ void write_file_atomic(const fs::path& path, std::string_view content) {
 }
 
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
-  check_parent(path_);
+  check_output_file(path_);
   temp_ = temp_path_for(path_);
   out_.open(temp_, std::ios::binary | std::ios::trunc);
   if (!out_) {

@@ -199,12 +199,7 @@ DiagnosisReport make_report(const Recording& recording, const Attribution& a) {
 }
 
 std::string write_report(const std::filesystem::path& dir, const DiagnosisReport& report) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    throw core::InputError("cannot create output folder " + dir.string(), ec.message(),
-                           "choose a writable -o folder");
-  }
+  core::make_output_folder(dir);
   core::write_file_atomic(dir / "diagnosis.json", report.json.dump(2) + "\n");
   core::write_file_atomic(dir / "report.md", report.markdown);
   try {

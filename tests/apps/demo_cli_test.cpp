@@ -3,9 +3,12 @@
 // and the report carries real numbers taken from them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "icedrill/core/csv.h"
 #include "icedrill/core/json_io.h"
@@ -58,4 +61,23 @@ TEST(DemoCli, QuickDemoWritesTheReportAndItsFiles) {
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_EQ(itest::slurp(dir / "report.md"), report);
   fs::remove_all(dir.parent_path());
+}
+
+// A demo folder that is a file, or a non-empty folder, is refused with one line and exit
+// code 2 before any work, and the file is left as it was.
+TEST(DemoCli, AnOutputThatIsAFileOrAFullFolderIsRefused) {
+  const fs::path dir = itest::temp_dir("demo-bad");
+  { std::ofstream(dir / "a-file") << "keep"; }
+  for (const fs::path& out : {dir / "a-file", dir}) {
+    const auto r = itest::run_cli("demo --quick --threads 1 -o '" + out.string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("icedrill: error:"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("internal failure"), std::string::npos) << r.err;
+  }
+  std::ifstream in(dir / "a-file");
+  std::string kept;
+  in >> kept;
+  EXPECT_EQ(kept, "keep");
+  fs::remove_all(dir);
 }

@@ -26,3 +26,24 @@ TEST(AtomicFile, CommitWritesAndAbandonLeavesNothing) {
   EXPECT_THROW(write_file_atomic(dir / "missing" / "c.txt", "x"), InputError);
   EXPECT_THROW(read_text_file(dir / "nope.txt"), InputError);
 }
+
+// Output paths are checked before anything is written: a file's folder must exist and the
+// path must not be a folder; an output folder may not be a file and is made with its parents.
+TEST(AtomicFile, OutputPathsAreCheckedBeforeWriting) {
+  auto dir = icedrill::testing::temp_dir("atomic-paths");
+  std::filesystem::create_directory(dir / "sub");
+  write_file_atomic(dir / "file.txt", "x");
+  EXPECT_NO_THROW(check_output_file(dir / "new.txt"));
+  EXPECT_NO_THROW(check_output_file(dir / "file.txt"));  // an existing file is replaced
+  EXPECT_THROW(check_output_file(dir / "sub"), InputError);
+  EXPECT_THROW(check_output_file(dir / "missing" / "a.txt"), InputError);
+  EXPECT_THROW(write_file_atomic(dir / "sub", "x"), InputError);
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "sub"));
+  EXPECT_THROW(make_output_folder(dir / "file.txt"), InputError);
+  EXPECT_THROW(make_output_folder(dir / "file.txt" / "below"), InputError);
+  EXPECT_EQ(read_text_file(dir / "file.txt"), "x");
+  make_output_folder(dir / "a" / "b");
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "a" / "b"));
+  EXPECT_NO_THROW(make_output_folder(dir / "a" / "b"));  // an existing folder is accepted
+  std::filesystem::remove_all(dir);
+}

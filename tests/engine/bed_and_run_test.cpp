@@ -252,6 +252,25 @@ TEST(SimulateCli, DryRunJsonAndBadInput) {
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
   EXPECT_FALSE(std::filesystem::exists(dir / "limit.h5"));
+  // An output that cannot be written is refused before the run, not found at its end: a
+  // folder given as the run file (or as --series-csv), and a run file in a missing folder.
+  // Nothing is written beside it, and HDF5 prints no error stack of its own.
+  std::filesystem::create_directory(dir / "a-folder");
+  const std::string sim = "simulate -s '" + file.string() + "' ";
+  for (const std::string& args : {sim + "-o '" + (dir / "a-folder").string() + "'",
+                                  sim + "-o '" + (dir / "missing" / "run.h5").string() + "'",
+                                  sim + "-o '" + (dir / "run2.h5").string() + "' --series-csv '" +
+                                      (dir / "a-folder").string() + "'"}) {
+    r = icedrill::testing::run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("icedrill: error: output"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("HDF5"), std::string::npos) << r.err;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir / "a-folder"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "run2.h5"));
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);
 }
 

@@ -13,7 +13,7 @@
 namespace icedrill::engine {
 
 LiggghtsExport export_liggghts(const Scenario& sc, const std::string& dir, int threads) {
-  std::filesystem::create_directories(dir);
+  core::make_output_folder(dir);
   const PreparedBed bed = prepare_bed(sc, threads, false);
   const Dem dem = make_dem(sc, bed.state, 1, DrillSettings{}, false);
   const Particles& p = dem.particles();

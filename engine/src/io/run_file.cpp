@@ -95,6 +95,7 @@ std::string snap_name(std::size_t k) {
 }  // namespace
 
 RunFileWriter::RunFileWriter(const std::string& path) : path_(path) {
+  core::check_output_file(path);
   temp_ = core::temp_path_for(path).string();
   // The HDF5 1.8 object format or later: an attribute of the original format must fit the
   // object header (64 KiB), which the scenario or the lanes' end-of-run results of a campaign
@@ -102,7 +103,13 @@ RunFileWriter::RunFileWriter(const std::string& path) : path_(path) {
   // attributes outside the header.
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  // A failure is reported by the error below, not by HDF5's own error stack on stderr.
+  H5E_auto2_t report = nullptr;
+  void* report_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &report, &report_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   file_ = H5Fcreate(temp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Eset_auto2(H5E_DEFAULT, report, report_data);
   H5Pclose(fapl);
   if (file_ < 0)
     throw core::InputError("cannot create the run file " + path, "",

@@ -38,6 +38,13 @@ std::filesystem::path temp_path_for(const std::filesystem::path& path);
 void commit_temp(const std::filesystem::path& temp, const std::filesystem::path& path);
 void discard_temp(const std::filesystem::path& temp) noexcept;
 
+// Checks, before any work is done, that `path` can become an output file: its folder
+// exists and the path is not itself a folder. InputError otherwise.
+void check_output_file(const std::filesystem::path& path);
+// Creates the output folder `dir` with its parents (or accepts it as it is); InputError when
+// the path is a file or the folder cannot be made.
+void make_output_folder(const std::filesystem::path& dir);
+
 // Reads a whole file; InputError naming it if it cannot be read.
 std::string read_text_file(const std::filesystem::path& path);
 
