@@ -12,6 +12,7 @@
 #include "icedrill/core/error.h"
 #include "icedrill/core/progress.h"
 #include "icedrill/engine/bed.h"
+#include "icedrill/engine/heat/heat_model.h"
 #include "icedrill/engine/liggghts_export.h"
 #include "icedrill/engine/scenario.h"
 #include "icedrill/engine/simulation.h"
@@ -49,6 +50,7 @@ void run(const SimulateArgs& a) {
     return;
   }
   if (a.dry_run) {
+    engine::validate_heat(sc.doc, sc.source);  // the whole scenario, heat included
     const auto zc = engine::zone_counts(sc);
     const long long n = std::accumulate(zc.begin(), zc.end(), 0LL);
     const double est =
@@ -112,7 +114,9 @@ void setup(CLI::App& root) {
   c->add_option("--scenario,-s", args->scenario, "scenario JSON (docs/scenario.md)")->required();
   c->add_option("-o,--output", args->output, "run file to write (HDF5, docs/run-file.md)");
   c->add_option("--threads,-t", args->threads, "OpenMP threads (same count, same bits)");
-  c->add_flag("--dry-run", args->dry_run, "print particles, timestep, steps and estimated time");
+  c->add_flag("--dry-run", args->dry_run,
+              "check the whole scenario (heat included) and print particles, timestep, steps and "
+              "estimated time");
   c->add_flag("--json", args->json, "print a JSON summary on stdout");
   c->add_option("--series-csv", args->series_csv,
                 "also write the time series (depth, force, torque, ...) as CSV to this file");

@@ -274,6 +274,28 @@ TEST(SimulateCli, DryRunJsonAndBadInput) {
   std::filesystem::remove_all(dir);
 }
 
+// A bad value in the heat section is refused by --dry-run, and by a run before its bed is
+// settled (which takes minutes for a large bed): exit 2, one line, no bed in the cache.
+TEST(SimulateCli, ABadHeatValueIsRefusedBeforeTheBedIsSettled) {
+  const auto dir = icedrill::testing::temp_dir("simcli-heat");
+  core::Json doc = small_doc((dir / "cache").string());
+  doc["heat"] = core::Json::parse(R"({"terms": ["contact_conduction", "nosuch_term"]})");
+  const auto file = dir / "s.json";
+  { std::ofstream(file) << doc.dump(); }
+  for (const std::string& tail :
+       {std::string(" --dry-run"), " -o '" + (dir / "r.h5").string() + "'"}) {
+    const auto r = icedrill::testing::run_cli("simulate -s '" + file.string() + "'" + tail);
+    EXPECT_EQ(r.exit_code, 2) << tail << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("nosuch_term"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "r.h5"));
+  const bool no_bed =
+      !std::filesystem::exists(dir / "cache") || std::filesystem::is_empty(dir / "cache");
+  EXPECT_TRUE(no_bed) << "the bed was settled before the heat section was read";
+  std::filesystem::remove_all(dir);
+}
+
 // A run file whose attributes outgrow an HDF5 object header (64 KiB): the scenario and the
 // end-of-run results of a run with many thermal lanes (a 54-lane campaign's results are about
 // 65 KB). The original file format refuses such an attribute; the run file uses a later one.

@@ -776,6 +776,10 @@ std::unique_ptr<HeatModel> make_heat_model(const core::Json& scenario, const std
   return std::make_unique<HeatModelImpl>(std::move(cfg), ctx);
 }
 
+void validate_heat(const core::Json& scenario, const std::string& source) {
+  (void)parse_heat_config(scenario, source);
+}
+
 std::vector<std::pair<std::string, std::string>> heat_term_names() {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& t : term_registry())

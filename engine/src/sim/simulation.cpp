@@ -204,6 +204,8 @@ bool load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Reco
 RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
   RunSummary sum;
+  // The heat section is checked before the bed is settled (which can take minutes).
+  if (opt.heat) validate_heat(sc.doc, sc.source);
   const PreparedBed bed = prepare_bed(sc, opt.threads, opt.progress);
   sum.bed_from_cache = bed.from_cache;
   double bed_top = bed.top_z;

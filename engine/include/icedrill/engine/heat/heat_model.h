@@ -97,6 +97,11 @@ class HeatModel : public ThermalCoupling {
 std::unique_ptr<HeatModel> make_heat_model(const core::Json& scenario, const std::string& source,
                                            const MechanicalContext& ctx);
 
+// Checks the scenario's heat section (terms, lanes, parameters, environment) as
+// make_heat_model does, without the mechanics: run before the bed is settled, and by
+// --dry-run, so that a bad heat value is reported at once. Throws core::InputError.
+void validate_heat(const core::Json& scenario, const std::string& source);
+
 // The heat-term names a scenario may write in heat.terms, with a one-line summary each.
 std::vector<std::pair<std::string, std::string>> heat_term_names();
 
@@ -107,4 +112,5 @@ namespace icedrill::engine {
 using heat::HeatModel;
 using heat::make_heat_model;
 using heat::MechanicalContext;
+using heat::validate_heat;
 }  // namespace icedrill::engine
