@@ -38,6 +38,7 @@ struct DiagnoseArgs {
   int realisations = 0;
   bool no_timing = false;
   bool no_bed_null = false;
+  bool plain_whiteness = false;
   bool linear_timing = false;
   int member_replays = 2;
   double step_scale = 1.0;
@@ -273,6 +274,7 @@ void run_diagnose(const DiagnoseArgs& a) {
   options.member_replays = a.member_replays;
   options.bed_null = !a.no_bed_null;
   options.linear_timing = a.linear_timing;
+  options.whiteness_after_ar = !a.plain_whiteness;
   std::vector<Simulator*> members;
   for (const auto& m : member_sims) members.push_back(m.get());
   const Attribution att = attribute(rec, sim, candidates, options, members);
@@ -294,6 +296,7 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"member_replays", a.member_replays},
                            {"bed_null", !a.no_bed_null},
                            {"linear_timing", a.linear_timing},
+                           {"whiteness_after_ar", !a.plain_whiteness},
                            {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
@@ -337,6 +340,9 @@ void setup_diagnose_command(CLI::App& root) {
   cmd->add_flag("--linear-timing", args->linear_timing,
                 "with --realisations: a bed's delay to first order (-delay x slope) instead of "
                 "the exact shift of the prediction (docs/diagnose.md)");
+  cmd->add_flag("--plain-whiteness", args->plain_whiteness,
+                "the refit's Ljung-Box test on its innovations themselves, not after an AR(p) "
+                "fit of them (the check before session 16; docs/diagnose.md)");
   cmd->add_flag("--no-bed-null", args->no_bed_null,
                 "with --realisations: name the winner on delta BIC > 10 alone, without checking "
                 "it against what each bed alone gives it (the bed null; docs/diagnose.md)");

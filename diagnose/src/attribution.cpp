@@ -26,9 +26,11 @@ constexpr double kZ975 = 1.959963984540054;
 
 // Per-sensor statistics of one residual that do not depend on how it was whitened: RMSE and
 // largest error of recording − prediction − offset over the objective's rows, the
-// dispersion of the whitened innovations and their Ljung–Box test.
+// dispersion of the whitened innovations and their Ljung–Box test. With after_ar the test is
+// on the innovations after an AR(p) fit of what the noise model left in them (order by AIC,
+// df = lags − p): a portmanteau test of that fit instead of whiteness itself.
 void add_residual_stats(FitStats& st, const std::string& sensor, const std::vector<double>& e,
-                        double offset, const std::vector<double>& innov) {
+                        double offset, const std::vector<double>& innov, bool after_ar) {
   double sq = 0.0, mx = 0.0;
   for (double v : e) {
     sq += (v - offset) * (v - offset);
@@ -38,13 +40,21 @@ void add_residual_stats(FitStats& st, const std::string& sensor, const std::vect
   st.max_abs_c[sensor] = mx;
   st.max_abs_all_c = std::max(st.max_abs_all_c, mx);
   st.rmse_all_c += sq;
+  LjungBox lb;
+  bool tested = false;
   if (innov.size() >= 30) {
     const NoiseModel left = fit_noise(innov);
     if (left.variance > 0.0) {
       st.dispersion = std::max(st.dispersion, left.long_run_variance() / left.variance);
     }
+    if (after_ar && left.order() > 0) {
+      std::vector<double> c(innov);
+      for (double& v : c) v -= left.mean;
+      lb = ljung_box(prewhiten(c, left.phi), 20, left.order());
+      tested = true;
+    }
   }
-  const LjungBox lb = ljung_box(innov, 20, 0);
+  if (!tested) lb = ljung_box(innov, 20, 0);
   if (st.whiteness.lags == 0 || lb.p_value < st.whiteness.p_value) st.whiteness = lb;
 }
 
@@ -152,6 +162,8 @@ struct Objective {
   const std::vector<double>* times = nullptr;
   // The delay to first order (−δ dp/dt) instead of the exact shift; the members' delays alike.
   bool linear_timing = false;
+  // Ljung–Box after an AR(p) fit of the innovations (AttributionOptions::whiteness_after_ar).
+  bool whiteness_after_ar = true;
 
   static std::vector<double> moved(const std::vector<double>& p, const std::vector<double>& sh) {
     std::vector<double> q(p.size());
@@ -202,7 +214,7 @@ struct Objective {
       st.innovations += innov.size();
       st.parameters += 2;  // offset and σ
       st.offset_c[sensor.name] = offset;
-      add_residual_stats(st, sensor.name, e, offset, innov);
+      add_residual_stats(st, sensor.name, e, offset, innov, whiteness_after_ar);
     }
     st.rmse_all_c = std::sqrt(st.rmse_all_c / static_cast<double>(rows * rec->sensors.size()));
     return st;
@@ -492,7 +504,7 @@ struct Objective {
       for (std::size_t i = 0; i < zr.size(); ++i) raw_offset += zr[i] * pt.z1[i];
       raw_offset = z11 > 0.0 ? raw_offset / z11 : 0.0;
       add_residual_stats(st, pt.name, pt.raw, raw_offset,
-                         std::vector<double>(u.data(), u.data() + u.size()));
+                         std::vector<double>(u.data(), u.data() + u.size()), whiteness_after_ar);
     }
     st.rmse_all_c = std::sqrt(st.rmse_all_c / static_cast<double>(rows * rec->sensors.size()));
     return st;
@@ -805,6 +817,7 @@ Objective member_ensemble(const Recording& rec, Simulator& sim,
   ens.rec = obj.rec;
   ens.rows = obj.rows;
   ens.linear_timing = obj.linear_timing;
+  ens.whiteness_after_ar = obj.whiteness_after_ar;
   std::vector<double> delays;
   set_realisations(ens, p, others, *obj.times, obj.timing_sd_s > 0.0, delays);
   return ens;
@@ -1244,6 +1257,7 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
   obj.rec = &recording;
   obj.rows = n;
   obj.linear_timing = options.linear_timing;
+  obj.whiteness_after_ar = options.whiteness_after_ar;
   for (const auto& s : recording.sensors) obj.noise[s.name] = NoiseModel{};
   std::vector<Prediction> others;  // the realisations' baselines on the recording's times
   if (!realisations.empty()) {

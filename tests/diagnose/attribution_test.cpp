@@ -149,6 +149,41 @@ void expect_not_confidently_named(const LumpedTruthExtras& extras) {
   EXPECT_TRUE(unexplained || flagged) << a.verdict << " " << a.named << ": " << a.reason;
 }
 
+// A recording whose noise holds a short-period oscillation (an AR(2) component, period ≈ 6
+// samples) besides the thermocouple's AR(1) + white: the true refit's innovations under the
+// AR(1) + white model keep that structure and fail Ljung–Box, so the plain test answers
+// "unexplained"; with whiteness_after_ar (the default) the test is on what an AR(p) fit of
+// them leaves, and the hidden convection is named.
+TEST(AttributionSurrogate, WhitenessAfterArTestsTheArFitOfTheInnovations) {
+  const EffectCase& c = effect_cases()[0];  // convection, h = 10
+  constexpr std::uint64_t kSeed = 3;
+  Recording rec = make_recording(truth_run(c.hidden, kSeed), kSeed);
+  core::Rng rng(kSeed + 101);
+  for (auto& s : rec.sensors) {
+    double x1 = 0.0, x2 = 0.0;
+    for (double& v : s.values_c) {
+      const double x = 1.0 * x1 - 0.8 * x2 + 0.06 * rng.normal();
+      x2 = x1;
+      x1 = x;
+      v += x;
+    }
+  }
+  LumpedSimulator sim;
+  AttributionOptions plain_test;
+  plain_test.whiteness_after_ar = false;
+  const Attribution plain = attribute(rec, sim, default_candidate_library(), plain_test);
+  print(plain);
+  EXPECT_EQ(plain.verdict, "unexplained");
+  EXPECT_NE(plain.reason.find("not white"), std::string::npos) << plain.reason;
+  EXPECT_EQ(plain.closest, c.effect);
+  const Attribution after = attribute(rec, sim, default_candidate_library());
+  print(after);
+  EXPECT_EQ(after.verdict, "missing_physics") << after.reason;
+  EXPECT_EQ(after.named, c.effect);
+  ASSERT_NE(after.best(), nullptr);
+  EXPECT_GT(after.best()->stats.whiteness.p_value, plain.best()->stats.whiteness.p_value);
+}
+
 TEST(AttributionSurrogate, DriftingFrictionIsUnexplained) {
   LumpedTruthExtras drift;
   drift.friction_drift_per_s = 0.012;  // frictional power drifting up ~1 %/s while drilling

@@ -28,6 +28,11 @@ struct AttributionOptions {
   double group_margin = 6.0;
   double whiteness_alpha = 0.01;  // Ljung–Box level on the refit's innovations
   int ljung_box_lags = 20;
+  // Ljung–Box on the innovations after an AR(p) fit of what the noise model left in them
+  // (df = 20 − p, order by AIC): tests that fit instead of whiteness itself, so that the
+  // short-lag structure a different bed leaves does not reject a right refit (session 16,
+  // docs/diagnose.md "Whiteness after an AR fit"); false: the test on the innovations.
+  bool whiteness_after_ar = true;
   double holdout_fraction = 0.3;  // last part of the recording held out for the check
   double holdout_rmse_ratio_max = 2.0;
   double holdout_alpha = 0.01;  // level of the held-out mean-residual test
