@@ -112,7 +112,7 @@ RunFileWriter::RunFileWriter(const std::string& path) : path_(path) {
   H5Eset_auto2(H5E_DEFAULT, report, report_data);
   H5Pclose(fapl);
   if (file_ < 0)
-    throw core::InputError("cannot create the run file " + path, "",
+    throw core::InputError("cannot create the run file " + path, "output path",
                            "check that the folder exists and is writable");
   H5Gclose(H5Gcreate2(file_, "/snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
 }
