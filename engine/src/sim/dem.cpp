@@ -611,9 +611,7 @@ void Dem::build_lists() {
               for (int d = 0; d < 4; ++d) pw[4 * un + d] = nb_pow_[4 * uo + d];
             }
           } else if (heated) {
-            const double* h = &nb_pow_[4 * uo];
-            out.push_back({static_cast<std::int32_t>(i), nb_j_[uo], nb_adt_[uo],
-                           h[0] + h[1] + h[2] + h[3], h[0], h[1], h[2], h[3]});
+            out.push_back(pair_heat(static_cast<std::int32_t>(i), uo));
           }
           ++ko;
         }
@@ -1270,12 +1268,10 @@ void Dem::take_thermal(ThermalStepInput& out) {
     for (std::size_t i = 0; i < n; ++i)
       for (std::int32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
         const std::size_t u = static_cast<std::size_t>(k);
-        double* h = &nb_pow_[4 * u];
-        if (nb_adt_[u] == 0.0 && !nonzero4(h)) continue;
-        out.pairs.push_back({static_cast<std::int32_t>(i), nb_j_[k], nb_adt_[u],
-                             h[0] + h[1] + h[2] + h[3], h[0], h[1], h[2], h[3]});
+        if (!has_heat(u)) continue;
+        out.pairs.push_back(pair_heat(static_cast<std::int32_t>(i), u));
         nb_adt_[u] = 0.0;
-        std::fill(h, h + 4, 0.0);
+        std::fill_n(&nb_pow_[4 * u], 4, 0.0);
       }
     for (std::size_t u = 0; u < kMeshSlots * n; ++u) {
       double* h = &mesh_heat_[6 * u];
@@ -1308,6 +1304,11 @@ constexpr std::uint64_t kStateV1 = 0x69636564726c6331ULL, kStateV2 = 0x696365647
 
 bool Dem::has_heat(std::size_t k) const {
   return s_.accumulate_heat && (nb_adt_[k] != 0.0 || nonzero4(&nb_pow_[4 * k]));
+}
+
+PairExchange Dem::pair_heat(std::int32_t i, std::size_t k) const {
+  const double* h = &nb_pow_[4 * k];
+  return {i, nb_j_[k], nb_adt_[k], h[0] + h[1] + h[2] + h[3], h[0], h[1], h[2], h[3]};
 }
 
 void Dem::save(std::ostream& o) const {

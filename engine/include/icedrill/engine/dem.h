@@ -219,6 +219,8 @@ class Dem {
   // streams 8 bytes a touching entry instead of 40.
   std::vector<double> nb_adt_, nb_pow_;
   bool has_heat(std::size_t k) const;
+  // Entry k's heat sums as handed to the heat side (row i); the sums stay as they are.
+  PairExchange pair_heat(std::int32_t i, std::size_t k) const;
   std::vector<double> x0_, y0_, z0_;  // positions at the last build
   // Per-particle wall history: cylinder, floor (3 each) and their ∫a dt.
   std::vector<double> wall_shear_, floor_shear_, wall_adt_, floor_adt_;
