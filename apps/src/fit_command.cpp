@@ -117,7 +117,9 @@ void run_fit(const FitArgs& a) {
   co.alpha = a.flag_alpha;
   co.outlier_t = a.outlier_t;
   co.deterministic = a.deterministic;
-  const auto flags = sg::check_runs(fit, co, ld.other_responses, ld.other_response_names);
+  std::vector<sg::RunFlag> notes;
+  const auto flags =
+      sg::check_runs(fit, co, ld.other_responses, ld.other_response_names, &notes);
   const auto lof = fit.lack_of_fit();
 
   sg::Model model = fit.model();
@@ -201,6 +203,9 @@ void run_fit(const FitArgs& a) {
     j["flags"] = Json::array();
     for (const auto& f : flags)
       j["flags"].push_back({{"run", f.run}, {"kind", f.kind}, {"message", f.message}});
+    j["notes"] = Json::array();
+    for (const auto& f : notes)
+      j["notes"].push_back({{"run", f.run}, {"kind", f.kind}, {"message", f.message}});
     j["reduction"] = Json::array();
     for (const auto& s : red.steps)
       j["reduction"].push_back({{"action", s.action}, {"term", s.term}, {"value", num(s.value)}});
@@ -277,6 +282,8 @@ void run_fit(const FitArgs& a) {
   else
     o << flags.size() << " flag(s)\n";
   for (const auto& f : flags) o << "  run " << f.run << " [" << f.kind << "] " << f.message << "\n";
+  if (!notes.empty()) o << "Run notes (not flags): " << notes.size() << "\n";
+  for (const auto& f : notes) o << "  run " << f.run << " [" << f.kind << "] " << f.message << "\n";
   if (a.summary) {
     const auto fs = sg::summarize_orders(ld.data);
     o << "\nFit summary (sequential model sums of squares):\n";

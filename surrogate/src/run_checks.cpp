@@ -4,8 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include <gsl/gsl_cdf.h>
+
+#include "icedrill/core/error.h"
+#include "icedrill/surrogate/least_squares.h"
 
 namespace icedrill::surrogate {
 namespace {
@@ -47,11 +51,63 @@ double resolution(const Eigen::VectorXd& v) {
   return 0.0;
 }
 
+// The fit's model extended by the pure cubic and quartic terms of the factors, each where the
+// design estimates it beside the others (in a CCD the cube of a factor equals the factor at
+// ±1, so only its axial points separate them; the quartics differ from the squares only at
+// the axial points, and the design has one degree of freedom for them all). This is the
+// smooth curvature along the factors that the design can see and a quadratic cannot. For
+// exact-replicate data σ then comes from the extended model's lack of fit, with `df_noise`
+// degrees of freedom.
+struct SmoothExtension {
+  LeastSquares ls;
+  Eigen::MatrixXd X;
+  std::vector<std::string> added;  // the added terms, e.g. "A^3"
+  double df_noise = 0;
+};
+
+std::optional<SmoothExtension> smooth_extension(const ResponseSurfaceFit& fit, int groups) {
+  const RsmData& d = fit.data();
+  SmoothExtension e;
+  e.X = fit.model_matrix();
+  std::vector<std::string> names(static_cast<std::size_t>(e.X.cols()), "model term");
+  for (int power : {3, 4}) {
+    for (Eigen::Index j = 0; j < fit.coded().cols(); ++j) {
+      Eigen::MatrixXd Xa(e.X.rows(), e.X.cols() + 1);
+      Xa << e.X, fit.coded().col(j).array().pow(power).matrix();
+      auto na = names;
+      na.push_back(d.factors[static_cast<std::size_t>(j)].name + "^" + std::to_string(power));
+      if (groups - static_cast<double>(Xa.cols()) < 2) break;  // keep σ estimable
+      try {
+        (void)fit_least_squares(Xa, d.y, na, "smooth-misfit check");
+      } catch (const core::InputError&) {
+        continue;  // the design does not estimate this term beside the others
+      }
+      e.X = std::move(Xa);
+      names = std::move(na);
+      e.added.push_back(names.back());
+    }
+  }
+  e.df_noise = groups - static_cast<double>(e.X.cols());
+  if (e.added.empty() || e.df_noise < 2) return std::nullopt;
+  e.ls = fit_least_squares(e.X, d.y, names, "smooth-misfit check");
+  return e;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
 }  // namespace
 
 std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOptions& o,
                                 const Eigen::MatrixXd& other,
-                                const std::vector<std::string>& other_names) {
+                                const std::vector<std::string>& other_names,
+                                std::vector<RunFlag>* notes) {
+  auto note = [&](RunFlag f) {
+    if (notes) notes->push_back(std::move(f));
+  };
   std::vector<RunFlag> flags;
   const RsmData& d = fit.data();
   const LeastSquares& ls = fit.least_squares();
@@ -96,20 +152,56 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
     const double omh = 1.0 - ls.leverage(i);
     if (omh > 1e-12) deleted_sse[i] = ls.sse - ls.residuals(i) * ls.residuals(i) / omh;
   }
+  // With exact replicates the lack of fit may be smooth curvature the model lacks: each
+  // finding is tested again with the smooth extension (RunCheckOptions::smooth_misfit_check).
+  const std::optional<SmoothExtension> ext =
+      exact_replicates && o.smooth_misfit_check ? smooth_extension(fit, lof.groups) : std::nullopt;
+  const std::string ext_terms = ext ? "the smooth terms " + joined(ext->added) : "";
   if (std::isfinite(tlim)) {
     for (int i = 0; i < n; ++i) {
       const double omh = 1.0 - ls.leverage(i);
       if (!(omh > 1e-12) || !(deleted_sse[i] > 0)) continue;
       const double t = ls.residuals(i) / std::sqrt(deleted_sse[i] / df_ext * omh);
       if (std::abs(t) > tlim) {
-        flags.push_back({d.runs[i], "outlier",
-                         "externally studentised residual " + fmt(t, 3) + " beyond ±" +
-                             fmt(tlim, 3) + " (Bonferroni limit at alpha " + fmt(o.alpha) +
-                             " over " + fmt(n_tested) +
-                             (exact_replicates ? " distinct settings, σ from lack of fit since "
-                                                 "replicates agree exactly"
-                                               : " runs") +
-                             "); observed " + fmt(d.y(i), 6) + ", fitted " + fmt(ls.fitted(i), 6)});
+        RunFlag f{d.runs[i], "outlier",
+                  "externally studentised residual " + fmt(t, 3) + " beyond ±" + fmt(tlim, 3) +
+                      " (Bonferroni limit at alpha " + fmt(o.alpha) + " over " + fmt(n_tested) +
+                      (exact_replicates ? " distinct settings, σ from lack of fit since "
+                                          "replicates agree exactly"
+                                        : " runs") +
+                      "); observed " + fmt(d.y(i), 6) + ", fitted " + fmt(ls.fitted(i), 6)};
+        if (ext) {
+          // The same statistic under the extended model.
+          const LeastSquares& la = ext->ls;
+          const double oma = 1.0 - la.leverage(i);
+          const double dfa = ext->df_noise - 1;
+          const double dsse = oma > 1e-12 ? la.sse - la.residuals(i) * la.residuals(i) / oma : 0.0;
+          const double lim_a = gsl_cdf_tdist_Qinv(o.alpha / (2.0 * n_tested), dfa);
+          const bool exact = !(oma > 1e-9);  // the extension passes through this run
+          const double ta = !exact && dsse > 0 ? la.residuals(i) / std::sqrt(dsse / dfa * oma)
+                                               : kNaN;
+          if (exact || (std::isfinite(ta) && std::abs(ta) <= lim_a)) {
+            f.kind = "lack_of_fit";
+            f.message =
+                "residual beyond the outlier limit under the model (t = " + fmt(t, 3) +
+                ", limit ±" + fmt(tlim, 3) + "), but " +
+                (exact ? "the model with " + ext_terms +
+                             " added passes through this run, so the design cannot tell "
+                             "curvature from a bad result here"
+                       : "within the limit with " + ext_terms + " added (t = " + fmt(ta, 3) +
+                             ", limit ±" + fmt(lim_a, 3) + ")") +
+                ": the replicates agree exactly, so the residuals are the model's lack of "
+                "fit, most likely smooth curvature it does not have; consider a transformed "
+                "response or higher-order terms, and a run between this one and the centre "
+                "to tell curvature from a bad result; observed " +
+                fmt(d.y(i), 6) + ", fitted " + fmt(ls.fitted(i), 6);
+            note(std::move(f));
+            continue;
+          }
+          f.message += "; with " + ext_terms + " added still t = " + fmt(ta, 3) + " (limit ±" +
+                       fmt(lim_a, 3) + ")";
+        }
+        flags.push_back(std::move(f));
       }
     }
   }
@@ -292,9 +384,49 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
                                 d.runs[bj] + " lowers the residual SS from " + fmt(ls.sse) +
                                 " to " + fmt(sse_new) + " (F = " + fmt(f, 3) +
                                 ", p = " + fmt(pval, 2) + ", Bonferroni over " + fmt(pairs, 6) +
-                                " pairs); were their results swapped?";
-        flags.push_back({d.runs[bi], "swapped_responses", msg});
-        flags.push_back({d.runs[bj], "swapped_responses", msg});
+                                " pairs)";
+        // The same exchange under the extended model: a swap is a swap whatever smooth terms
+        // the model has; curvature the model lacks stops mimicking one once the model has it.
+        // (pa is reported, not tested: see below.)
+        bool explained = false;
+        std::string why;
+        if (ext) {
+          const LeastSquares& la = ext->ls;
+          const Eigen::MatrixXd Ha = ext->X * la.xtx_inv * ext->X.transpose();
+          const double c = d.y(bj) - d.y(bi);
+          const double sse_a =
+              std::max(la.sse + 2 * c * (la.residuals(bi) - la.residuals(bj)) +
+                           c * c * (2 - Ha(bi, bi) - Ha(bj, bj) + 2 * Ha(bi, bj)),
+                       0.0);
+          const double dfa = ext->df_noise;
+          // An exchange that the extension fits as well as the data (two axial points of
+          // different factors: each axial level has its own terms then) is no evidence.
+          const bool lowers = la.sse - sse_a > 1e-9 * la.sse;
+          const double fa = lowers && dfa > 1 && sse_a > 0
+                                ? (la.sse - sse_a) / (sse_a / (dfa - 1))
+                                : 0.0;
+          const double pa = !lowers ? 1.0 : sse_a > 0 ? gsl_cdf_fdist_Q(fa, 1, dfa - 1) : 0.0;
+          // Curvature explains the residuals when the extension alone fits at least as well
+          // as the exchange alone, or when the exchange adds nothing to it. (Its own F test
+          // has few degrees of freedom left: a real exchange would often pass it untested.)
+          explained = !(la.sse > 0) || la.sse <= sse_new || !lowers;
+          why = "; with " + ext_terms + " added the model's residual SS is " + fmt(la.sse) +
+                (lowers ? " and the exchange would make it " + fmt(sse_a) + " (F = " +
+                              fmt(fa, 3) + ", p = " + fmt(pa, 2) + ")"
+                        : " and the exchange leaves it unchanged");
+        }
+        if (explained) {
+          const std::string m = msg + why +
+                                ": the replicates agree exactly, so the residuals are the "
+                                "model's lack of fit, and curvature it does not have "
+                                "explains them at least as well as exchanged results; consider "
+                                "a transformed response or higher-order terms";
+          note({d.runs[bi], "lack_of_fit", m});
+          note({d.runs[bj], "lack_of_fit", m});
+        } else {
+          flags.push_back({d.runs[bi], "swapped_responses", msg + why + "; were their results swapped?"});
+          flags.push_back({d.runs[bj], "swapped_responses", msg + why + "; were their results swapped?"});
+        }
       }
     }
   }

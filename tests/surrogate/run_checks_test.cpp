@@ -189,3 +189,84 @@ TEST(RunChecks, ChanceAgreementOfRoundedReplicatesIsNotFlagged) {
 
 }  // namespace
 }  // namespace icedrill::surrogate
+
+namespace icedrill::surrogate {
+namespace {
+
+// A deterministic simulator whose response is smooth but not quadratic (like the lanes of one
+// mechanical run, where a temperature goes as 1/C_p): the replicates agree exactly, and the
+// quadratic's lack of fit is curvature, largest at the axial points. Coded x2 ∈ [−2, 2] maps
+// to a heat capacity 600·(1 + x2/3) J/(kg K), 200 to 1000, and the response carries its
+// inverse, 1/(1 + x2/3).
+Case smooth_deterministic_ccd() {
+  const auto x = testdata::ccd4(6);
+  std::vector<double> y;
+  Eigen::VectorXd truth(static_cast<Eigen::Index>(x.size()));
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double* v = x[i].data();
+    const double m = -150.0 + 1.2 * v[0] + 0.9 * v[2] + 0.1 * v[3] + 0.3 * v[0] * v[2] +
+                     1.5 * (1.0 + 0.1 * v[0] - 0.05 * v[2] + 0.03 * v[0] * v[2] * v[3]) / (1.0 + v[1] / 3.0) +
+                     0.3 * std::exp(0.4 * v[0]) * (1.0 + 0.1 * v[3]);
+    truth(static_cast<Eigen::Index>(i)) = m;
+    y.push_back(m);
+  }
+  return {testdata::coded_data(x, y, {"A", "B", "C", "D"}), truth};
+}
+
+std::vector<RunFlag> check_with_notes(const RsmData& d, std::vector<RunFlag>& notes,
+                                      RunCheckOptions o = {}) {
+  ResponseSurfaceFit fit(d, terms_of_order("quadratic", 4));
+  return check_runs(fit, o, Eigen::MatrixXd(), {}, &notes);
+}
+
+TEST(RunChecks, SmoothCurvatureOfDeterministicDataIsANoteNotAFlag) {
+  const Case c = smooth_deterministic_ccd();
+  // Without the smooth-misfit check the quadratic's curvature error reads as bad runs.
+  RunCheckOptions plain;
+  plain.smooth_misfit_check = false;
+  std::vector<RunFlag> unused;
+  const auto before = check_with_notes(c.data, unused, plain);
+  EXPECT_FALSE(before.empty()) << "the case must provoke the plain checks";
+  EXPECT_TRUE(unused.empty());
+  // With it (the default) the same findings are notes of kind lack_of_fit.
+  std::vector<RunFlag> notes;
+  const auto flags = check_with_notes(c.data, notes);
+  EXPECT_TRUE(flags.empty()) << describe(flags);
+  EXPECT_EQ(notes.size(), before.size()) << describe(notes);
+  for (const auto& n : notes) {
+    EXPECT_EQ(n.kind, "lack_of_fit");
+    EXPECT_NE(n.message.find("the smooth terms"), std::string::npos) << n.message;
+  }
+}
+
+TEST(RunChecks, PlantedFaultsInSmoothDeterministicDataAreStillFlagged) {
+  const Case clean = smooth_deterministic_ccd();
+  const double range = clean.data.y.maxCoeff() - clean.data.y.minCoeff();
+  {
+    // A cube point off by half the response's range: the cube of a factor equals the
+    // factor at ±1, so the extension cannot take it up.
+    Case c = clean;
+    c.data.y(4) += 0.5 * range;
+    std::vector<RunFlag> notes;
+    const auto flags = check_with_notes(c.data, notes);
+    EXPECT_TRUE(has(flags, "5", "outlier")) << describe(flags) << describe(notes);
+  }
+  {
+    // A cube point and an axial point exchanged (their responses far apart).
+    Case c = clean;
+    int a = -1, b = -1;
+    for (int i = 0; i < 16 && a < 0; ++i)
+      for (int j = 16; j < 24 && a < 0; ++j)
+        if (std::abs(c.truth(i) - c.truth(j)) > 0.3 * range) a = i, b = j;
+    ASSERT_GE(a, 0);
+    std::swap(c.data.y(a), c.data.y(b));
+    std::vector<RunFlag> notes;
+    const auto flags = check_with_notes(c.data, notes);
+    EXPECT_TRUE(has(flags, c.data.runs[a], "swapped_responses") &&
+                has(flags, c.data.runs[b], "swapped_responses"))
+        << describe(flags) << describe(notes);
+  }
+}
+
+}  // namespace
+}  // namespace icedrill::surrogate

@@ -140,3 +140,36 @@ TEST(Table4, AsPublishedBackwardGivesOtherTermsAndLowerR2) {
 
 }  // namespace
 }  // namespace icedrill::surrogate
+
+namespace icedrill::surrogate {
+namespace {
+
+// The reference campaign's own CCD (examples/paper/results/results-calibrated.csv): one
+// deterministic mechanical run, every design point a lane, so the six centre replicates
+// agree exactly and the quadratic's lack of fit is smooth curvature (the sample goes as
+// 1/C_p). The plain checks read it as bad data (bit run 11 an outlier; sample runs 14 and 23
+// swapped); the smooth-misfit check turns those into lack_of_fit notes.
+TEST(ReferenceCampaign, CurvatureOfTheLanesIsANoteNotABadRun) {
+  struct Want {
+    std::string response;
+    std::set<std::string> runs;  // flagged by the plain checks, noted by the default
+  };
+  for (const auto& w : std::vector<Want>{{"bit_c@80s", {"11"}}, {"sample_c@80s", {"14", "23"}}}) {
+    auto ld = load("results/results-calibrated.csv", w.response);
+    ResponseSurfaceFit fit(ld.data, parse_model("quadratic", ld.data.factor_names(), "test"));
+    RunCheckOptions plain;
+    plain.smooth_misfit_check = false;
+    EXPECT_EQ(flagged_runs(check_runs(fit, plain, ld.other_responses, ld.other_response_names)),
+              w.runs)
+        << w.response;
+    std::vector<RunFlag> notes;
+    const auto flags =
+        check_runs(fit, RunCheckOptions{}, ld.other_responses, ld.other_response_names, &notes);
+    EXPECT_TRUE(flags.empty()) << w.response << ": " << flags.front().message;
+    EXPECT_EQ(flagged_runs(notes), w.runs) << w.response;
+    for (const auto& n : notes) EXPECT_EQ(n.kind, "lack_of_fit");
+  }
+}
+
+}  // namespace
+}  // namespace icedrill::surrogate

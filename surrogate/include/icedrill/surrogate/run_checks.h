@@ -38,19 +38,27 @@ struct RunCheckOptions {
   // one response with probability ≈ q/R, in all m responses with ≈ Π q/R. Identical
   // responses are flagged only when the expected number of chance matches over all pairs at
   // different settings is below alpha.
+  // When replicates agree exactly, σ comes from the model's lack of fit, which for a smooth
+  // deterministic response is curvature the model lacks rather than noise. An outlier or swap
+  // found then is tested again with the model extended by each factor's pure cubic term (where
+  // the design estimates it: a CCD's axial points at ±α ≠ ±1); if the extended model explains
+  // the run, the finding is a note (kind lack_of_fit), not a flag.
+  bool smooth_misfit_check = true;
 };
 
 struct RunFlag {
   std::string run;   // label of the run
   std::string kind;  // high_leverage, outlier, replicate_mismatch, identical_response,
-                     // swapped_responses
+                     // swapped_responses; lack_of_fit for a note
   std::string message;
 };
 
 // `other` holds the table's other responses (n × m, may have 0 columns) and `other_names`
-// their names: a copied result usually copies every response of the row.
+// their names: a copied result usually copies every response of the row. `notes`, when given,
+// receives the findings that the smooth-misfit check turned from flags into notes.
 std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOptions& options,
                                 const Eigen::MatrixXd& other = Eigen::MatrixXd(),
-                                const std::vector<std::string>& other_names = {});
+                                const std::vector<std::string>& other_names = {},
+                                std::vector<RunFlag>* notes = nullptr);
 
 }  // namespace icedrill::surrogate
