@@ -39,6 +39,7 @@ struct DiagnoseArgs {
   bool no_timing = false;
   bool no_bed_null = false;
   bool plain_whiteness = false;
+  bool split_groups = false;
   bool linear_timing = false;
   int member_replays = 2;
   double step_scale = 1.0;
@@ -275,6 +276,7 @@ void run_diagnose(const DiagnoseArgs& a) {
   options.bed_null = !a.no_bed_null;
   options.linear_timing = a.linear_timing;
   options.whiteness_after_ar = !a.plain_whiteness;
+  options.name_whole_group = !a.split_groups;
   std::vector<Simulator*> members;
   for (const auto& m : member_sims) members.push_back(m.get());
   const Attribution att = attribute(rec, sim, candidates, options, members);
@@ -297,6 +299,7 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"bed_null", !a.no_bed_null},
                            {"linear_timing", a.linear_timing},
                            {"whiteness_after_ar", !a.plain_whiteness},
+                           {"name_whole_group", !a.split_groups},
                            {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
@@ -343,6 +346,10 @@ void setup_diagnose_command(CLI::App& root) {
   cmd->add_flag("--plain-whiteness", args->plain_whiteness,
                 "the refit's Ljung-Box test on its innovations themselves, not after an AR(p) "
                 "fit of them (the check before session 16; docs/diagnose.md)");
+  cmd->add_flag("--split-groups", args->split_groups,
+                "name a single member of a declared group when it beats the others by more "
+                "than the group margin (6 delta BIC), instead of the group (the naming before "
+                "session 17; docs/diagnose.md)");
   cmd->add_flag("--no-bed-null", args->no_bed_null,
                 "with --realisations: name the winner on delta BIC > 10 alone, without checking "
                 "it against what each bed alone gives it (the bed null; docs/diagnose.md)");

@@ -1233,8 +1233,9 @@ void AttributionOptions::validate() const {
     throw core::InputError("holdout fraction " + std::to_string(holdout_fraction),
                            "diagnose options", "give a fraction in [0, 0.9)");
   }
-  if (!(delta_bic_min > 0.0) || !(group_margin >= 0.0)) {
-    throw core::InputError("ΔBIC thresholds", "diagnose options", "give positive thresholds");
+  if (!(delta_bic_min > 0.0) || !(group_margin >= 0.0) || !(group_rmse_ratio_max >= 1.0)) {
+    throw core::InputError("ΔBIC thresholds or group RMSE ratio", "diagnose options",
+                           "give positive thresholds and a ratio of at least 1");
   }
 }
 
@@ -1511,9 +1512,24 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
       out.ambiguous_with.push_back(r);
     }
   }
+  // The declared group as a whole: its other supported members beyond the margin too, in
+  // ranking order.
+  const std::size_t within_margin = out.members.size();
+  if (options.name_whole_group && !best->group.empty()) {
+    for (std::size_t i = 1; i < out.ranked.size(); ++i) {
+      const auto& f = out.ranked[i];
+      if (f.supported && f.group == best->group && f.delta_bic > options.delta_bic_min &&
+          f.stats.rmse_all_c <= options.group_rmse_ratio_max * best->stats.rmse_all_c &&
+          std::find(out.members.begin(), out.members.end(), f.name) == out.members.end())
+        out.members.push_back(f.name);
+    }
+  }
   if (out.members.size() > 1) out.named = best->group;
   out.reason = "ΔBIC " + std::to_string(best->delta_bic) + " for " + best->name;
-  if (out.members.size() > 1)
+  if (out.members.size() > within_margin)
+    out.reason += "; named as its declared group " + best->group +
+                  " (a recording of this kind cannot separate its members)";
+  else if (out.members.size() > 1)
     out.reason += "; not separable from the other members of group " + best->group;
   if (!out.ambiguous_with.empty())
     out.reason += "; rivals within the group margin outside the group";

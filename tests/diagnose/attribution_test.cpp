@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -182,6 +183,59 @@ TEST(AttributionSurrogate, WhitenessAfterArTestsTheArFitOfTheInnovations) {
   EXPECT_EQ(after.named, c.effect);
   ASSERT_NE(after.best(), nullptr);
   EXPECT_GT(after.best()->stats.whiteness.p_value, plain.best()->stats.whiteness.p_value);
+}
+
+// A winner from a declared group is answered as the whole group (name_whole_group, the
+// default): every member that explains the mismatch nearly as well (ΔBIC above
+// delta_bic_min, RMSE within group_rmse_ratio_max of the winner's) joins it, also beyond the
+// ΔBIC margin; with the option off only members within the margin join, as before. On the
+// lumped surrogate a hidden drill conductivity of 15 is fitted best by drill_conductivity,
+// and contact_conductance and soil_conductivity explain part of it (ΔBIC ≈ 22 against ≈ 124,
+// RMSE ≈ 1.7× the winner's): at the default ratio 1.5 they stay out, at 2 they join.
+TEST(AttributionSurrogate, AWinnerFromADeclaredGroupIsAnsweredAsTheGroup) {
+  SimSettings hidden;
+  hidden.values = {{"materials.drill.thermal_conductivity", 15.0}};
+  constexpr std::uint64_t kSeed = 1;
+  const Recording rec = make_recording(truth_run(hidden, kSeed), kSeed);
+  LumpedSimulator sim;
+  AttributionOptions split, wide;
+  split.name_whole_group = false;
+  wide.group_rmse_ratio_max = 2.0;
+  const Attribution by_margin = attribute(rec, sim, default_candidate_library(), split);
+  const Attribution standard = attribute(rec, sim, default_candidate_library());
+  const Attribution widened = attribute(rec, sim, default_candidate_library(), wide);
+  print(standard);
+  for (const Attribution* a : {&by_margin, &standard, &widened}) {
+    ASSERT_EQ(a->verdict, "missing_physics") << a->reason;
+    ASSERT_NE(a->best(), nullptr);
+    EXPECT_EQ(a->best()->name, "drill_conductivity");  // the same fits, named differently
+    EXPECT_EQ(a->members.front(), "drill_conductivity");
+  }
+  // What each rule admits, from the ranking.
+  const CandidateFit& best = *standard.best();
+  auto admitted = [&](double ratio, bool whole) {
+    std::set<std::string> m;
+    for (const auto& f : standard.ranked) {
+      if (!f.supported || f.group != best.group) continue;
+      const bool near = f.delta_bic >= best.delta_bic - split.group_margin;
+      const bool as_good = f.delta_bic > AttributionOptions{}.delta_bic_min &&
+                           f.stats.rmse_all_c <= ratio * best.stats.rmse_all_c;
+      if (near || (whole && as_good)) m.insert(f.name);
+    }
+    return m;
+  };
+  const auto m_margin = admitted(0.0, false), m_standard = admitted(1.5, true),
+             m_wide = admitted(2.0, true);
+  // The case separates the rules: members join only at the wider ratio.
+  ASSERT_EQ(m_standard.size(), 1u);
+  ASSERT_GE(m_wide.size(), 3u);
+  EXPECT_TRUE(m_wide.count("contact_conductance") && m_wide.count("soil_conductivity"));
+  EXPECT_EQ(std::set<std::string>(by_margin.members.begin(), by_margin.members.end()), m_margin);
+  EXPECT_EQ(std::set<std::string>(standard.members.begin(), standard.members.end()), m_standard);
+  EXPECT_EQ(std::set<std::string>(widened.members.begin(), widened.members.end()), m_wide);
+  EXPECT_EQ(standard.named, "drill_conductivity");
+  EXPECT_EQ(widened.named, "bit_conductance");
+  EXPECT_NE(widened.reason.find("declared group"), std::string::npos) << widened.reason;
 }
 
 TEST(AttributionSurrogate, DriftingFrictionIsUnexplained) {

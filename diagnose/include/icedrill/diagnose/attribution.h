@@ -26,6 +26,17 @@ struct AttributionOptions {
   // Rivals within this ΔBIC of the best are "not separated" from it (2 ln B < 6: at most
   // "positive" evidence).
   double group_margin = 6.0;
+  // A winner from a declared group (docs/diagnose.md, "Declared indistinguishable groups") is
+  // answered as the group, with every supported member, whatever its margin over them: the
+  // groups are declared because a recording of this kind cannot separate their members, so a
+  // margin between them measures model error, not physics (session 17). false: the group only
+  // when its members are within group_margin of the winner, as before.
+  bool name_whole_group = true;
+  // ... counting those members that explain the mismatch nearly as well as the winner: ΔBIC
+  // above delta_bic_min and an RMSE at most this factor of the winner's (whose RMSE, once the
+  // refit is accepted, is within rmse_noise_ratio_max of the noise). A member held off by its
+  // range (an estimate on its bound that leaves most of the mismatch) is not one.
+  double group_rmse_ratio_max = 1.5;
   double whiteness_alpha = 0.01;  // Ljung–Box level on the refit's innovations
   int ljung_box_lags = 20;
   // Ljung–Box on the innovations after an AR(p) fit of what the noise model left in them
