@@ -14,7 +14,7 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 30 and 31 (version 10; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
+from bed seeds 32 and 33 (version 11; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
 12 and 13; version 5: 14 and 15; version 6: 16 and 17; version 7: 18 and 19), run b with
 timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
 diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
@@ -47,10 +47,12 @@ BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial
 # only, and are not used); version 9 (session 14) again, after the exact contact-timing shift
 # and the bed null were written while reading version 8's diagnoses and null recordings on
 # beds 40-45 (made for calibration only, never part of a version); version 10 (session 16)
-# again, after the whiteness check after an AR fit was written on version 9's diagnoses.
+# again, after the whiteness check after an AR fit was written on version 9's diagnoses;
+# version 11 (session 17) again, after the declared groups were answered whole on versions
+# 8-10's diagnoses.
 RUNS = {
-    "a": {"bed.seed": 30},
-    "b": {"bed.seed": 31, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 32},
+    "b": {"bed.seed": 33, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -200,9 +202,9 @@ SENSORS = ["bit", "element_6"]
 # 23, nulls 121-125, 221-225; version 4: 14, 24, nulls 131-135, 231-235; version 5: 15, 25,
 # nulls 141-145, 241-245; version 6: 16, 26, nulls 151-155, 251-255; version 7: 17, 27, nulls
 # 161-165, 261-265; version 8: 18, 28, nulls 171-175, 271-275; version 9: 19, 29, nulls
-# 181-185, 281-285).
-NOISE_SEEDS = {"a": [20], "b": [30]}
-NULL_SEEDS = {"a": [191, 192, 193, 194, 195], "b": [291, 292, 293, 294, 295]}
+# 181-185, 281-285; version 10: 20, 30, nulls 191-195, 291-295).
+NOISE_SEEDS = {"a": [41], "b": [51]}
+NULL_SEEDS = {"a": [301, 302, 303, 304, 305], "b": [401, 402, 403, 404, 405]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
