@@ -48,6 +48,15 @@ std::string describe(const std::vector<RunFlag>& flags) {
   return s;
 }
 
+// The first cube point (runs 1–16 of ccd4) and axial point (17–24) whose true responses
+// differ by more than `gap`; {-1, -1} if none do.
+std::pair<int, int> far_cube_axial_pair(const Eigen::VectorXd& truth, double gap) {
+  for (int i = 0; i < 16; ++i)
+    for (int j = 16; j < 24; ++j)
+      if (std::abs(truth(i) - truth(j)) > gap) return {i, j};
+  return {-1, -1};
+}
+
 bool has(const std::vector<RunFlag>& flags, const std::string& run, const std::string& kind) {
   for (const auto& f : flags)
     if (f.run == run && f.kind == kind) return true;
@@ -104,10 +113,7 @@ TEST(RunChecks, SwappedResponses) {
   for (int s = 0; s < 20; ++s) {
     Case c = clean_ccd(3000 + s);
     // Swap a cube point and an axial point whose true responses differ by at least 15 σ.
-    int a = -1, b = -1;
-    for (int i = 0; i < 16 && a < 0; ++i)
-      for (int j = 16; j < 24 && a < 0; ++j)
-        if (std::abs(c.truth(i) - c.truth(j)) > 15 * kSigma) a = i, b = j;
+    const auto [a, b] = far_cube_axial_pair(c.truth, 15 * kSigma);
     ASSERT_GE(a, 0);
     std::swap(c.data.y(a), c.data.y(b));
     const auto flags = check(c.data);
@@ -254,10 +260,7 @@ TEST(RunChecks, PlantedFaultsInSmoothDeterministicDataAreStillFlagged) {
   {
     // A cube point and an axial point exchanged (their responses far apart).
     Case c = clean;
-    int a = -1, b = -1;
-    for (int i = 0; i < 16 && a < 0; ++i)
-      for (int j = 16; j < 24 && a < 0; ++j)
-        if (std::abs(c.truth(i) - c.truth(j)) > 0.3 * range) a = i, b = j;
+    const auto [a, b] = far_cube_axial_pair(c.truth, 0.3 * range);
     ASSERT_GE(a, 0);
     std::swap(c.data.y(a), c.data.y(b));
     std::vector<RunFlag> notes;
