@@ -118,8 +118,7 @@ void run_fit(const FitArgs& a) {
   co.outlier_t = a.outlier_t;
   co.deterministic = a.deterministic;
   std::vector<sg::RunFlag> notes;
-  const auto flags =
-      sg::check_runs(fit, co, ld.other_responses, ld.other_response_names, &notes);
+  const auto flags = sg::check_runs(fit, co, ld.other_responses, ld.other_response_names, &notes);
   const auto lof = fit.lack_of_fit();
 
   sg::Model model = fit.model();

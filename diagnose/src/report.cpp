@@ -133,6 +133,11 @@ DiagnosisReport make_report(const Recording& recording, const Attribution& a) {
      << "Simulator: " << a.simulator << " (" << a.evaluations << " simulations)\n\n"
      << "**Verdict: " << a.verdict << "**";
   if (!a.named.empty()) md << " — " << a.named;
+  if (a.members.size() > 1) {
+    md << " (members ";
+    for (std::size_t i = 0; i < a.members.size(); ++i) md << (i ? ", " : "") << a.members[i];
+    md << "; the best fit first)";
+  }
   md << "\n\n" << a.reason << "\n\n";
   if (a.realisation_members > 0) {
     md << "## Bed realisations\n\n"

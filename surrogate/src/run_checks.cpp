@@ -178,8 +178,8 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
           const double dsse = oma > 1e-12 ? la.sse - la.residuals(i) * la.residuals(i) / oma : 0.0;
           const double lim_a = gsl_cdf_tdist_Qinv(o.alpha / (2.0 * n_tested), dfa);
           const bool exact = !(oma > 1e-9);  // the extension passes through this run
-          const double ta = !exact && dsse > 0 ? la.residuals(i) / std::sqrt(dsse / dfa * oma)
-                                               : kNaN;
+          const double ta =
+              !exact && dsse > 0 ? la.residuals(i) / std::sqrt(dsse / dfa * oma) : kNaN;
           if (exact || (std::isfinite(ta) && std::abs(ta) <= lim_a)) {
             f.kind = "lack_of_fit";
             f.message =
@@ -394,25 +394,23 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
           const LeastSquares& la = ext->ls;
           const Eigen::MatrixXd Ha = ext->X * la.xtx_inv * ext->X.transpose();
           const double c = d.y(bj) - d.y(bi);
-          const double sse_a =
-              std::max(la.sse + 2 * c * (la.residuals(bi) - la.residuals(bj)) +
-                           c * c * (2 - Ha(bi, bi) - Ha(bj, bj) + 2 * Ha(bi, bj)),
-                       0.0);
+          const double sse_a = std::max(la.sse + 2 * c * (la.residuals(bi) - la.residuals(bj)) +
+                                            c * c * (2 - Ha(bi, bi) - Ha(bj, bj) + 2 * Ha(bi, bj)),
+                                        0.0);
           const double dfa = ext->df_noise;
           // An exchange that the extension fits as well as the data (two axial points of
           // different factors: each axial level has its own terms then) is no evidence.
           const bool lowers = la.sse - sse_a > 1e-9 * la.sse;
-          const double fa = lowers && dfa > 1 && sse_a > 0
-                                ? (la.sse - sse_a) / (sse_a / (dfa - 1))
-                                : 0.0;
+          const double fa =
+              lowers && dfa > 1 && sse_a > 0 ? (la.sse - sse_a) / (sse_a / (dfa - 1)) : 0.0;
           const double pa = !lowers ? 1.0 : sse_a > 0 ? gsl_cdf_fdist_Q(fa, 1, dfa - 1) : 0.0;
           // Curvature explains the residuals when the extension alone fits at least as well
           // as the exchange alone, or when the exchange adds nothing to it. (Its own F test
           // has few degrees of freedom left: a real exchange would often pass it untested.)
           explained = !(la.sse > 0) || la.sse <= sse_new || !lowers;
           why = "; with " + ext_terms + " added the model's residual SS is " + fmt(la.sse) +
-                (lowers ? " and the exchange would make it " + fmt(sse_a) + " (F = " +
-                              fmt(fa, 3) + ", p = " + fmt(pa, 2) + ")"
+                (lowers ? " and the exchange would make it " + fmt(sse_a) + " (F = " + fmt(fa, 3) +
+                              ", p = " + fmt(pa, 2) + ")"
                         : " and the exchange leaves it unchanged");
         }
         if (explained) {
@@ -424,8 +422,10 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
           note({d.runs[bi], "lack_of_fit", m});
           note({d.runs[bj], "lack_of_fit", m});
         } else {
-          flags.push_back({d.runs[bi], "swapped_responses", msg + why + "; were their results swapped?"});
-          flags.push_back({d.runs[bj], "swapped_responses", msg + why + "; were their results swapped?"});
+          flags.push_back(
+              {d.runs[bi], "swapped_responses", msg + why + "; were their results swapped?"});
+          flags.push_back(
+              {d.runs[bj], "swapped_responses", msg + why + "; were their results swapped?"});
         }
       }
     }

@@ -57,5 +57,24 @@ TEST(Report, FullDiagnosisWritesJsonMarkdownAndFigure) {
   std::filesystem::remove_all(dir);
 }
 
+// A group answer lists its members in the verdict line, the best fit first.
+TEST(Report, AGroupAnswerListsItsMembers) {
+  testing::LumpedSimulator sim;
+  SimSettings hidden;
+  hidden.values["heat.contact_conduction.real_shear_modulus"] = 1e9;
+  const Recording rec = testing::make_recording(testing::truth_run(hidden, 1), 1);
+  const Attribution a =
+      attribute(rec, sim,
+                select_candidates(default_candidate_library(),
+                                  "contact_conductance,soil_conductivity,convection"));
+  ASSERT_EQ(a.named, "bit_conductance") << a.reason;
+  ASSERT_EQ(a.members.size(), 2u);
+  const DiagnosisReport r = make_report(rec, a);
+  const std::string line = "**Verdict: missing_physics** — bit_conductance (members " +
+                           a.members[0] + ", " + a.members[1] + "; the best fit first)";
+  EXPECT_NE(r.markdown.find(line), std::string::npos) << r.markdown.substr(0, 400);
+  EXPECT_EQ(a.members[0], a.best()->name);
+}
+
 }  // namespace
 }  // namespace icedrill::diagnose

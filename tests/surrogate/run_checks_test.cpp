@@ -210,9 +210,10 @@ Case smooth_deterministic_ccd() {
   Eigen::VectorXd truth(static_cast<Eigen::Index>(x.size()));
   for (std::size_t i = 0; i < x.size(); ++i) {
     const double* v = x[i].data();
-    const double m = -150.0 + 1.2 * v[0] + 0.9 * v[2] + 0.1 * v[3] + 0.3 * v[0] * v[2] +
-                     1.5 * (1.0 + 0.1 * v[0] - 0.05 * v[2] + 0.03 * v[0] * v[2] * v[3]) / (1.0 + v[1] / 3.0) +
-                     0.3 * std::exp(0.4 * v[0]) * (1.0 + 0.1 * v[3]);
+    const double m =
+        -150.0 + 1.2 * v[0] + 0.9 * v[2] + 0.1 * v[3] + 0.3 * v[0] * v[2] +
+        1.5 * (1.0 + 0.1 * v[0] - 0.05 * v[2] + 0.03 * v[0] * v[2] * v[3]) / (1.0 + v[1] / 3.0) +
+        0.3 * std::exp(0.4 * v[0]) * (1.0 + 0.1 * v[3]);
     truth(static_cast<Eigen::Index>(i)) = m;
     y.push_back(m);
   }
