@@ -32,6 +32,7 @@ struct FitArgs {
   double outlier_t = sg::kNaN;
   int anova_type = 3;
   bool hierarchy = false, json = false, deterministic = false, summary = false;
+  bool plain_run_checks = false;
 };
 
 Json num(double v) {
@@ -117,6 +118,7 @@ void run_fit(const FitArgs& a) {
   co.alpha = a.flag_alpha;
   co.outlier_t = a.outlier_t;
   co.deterministic = a.deterministic;
+  co.smooth_misfit_check = !a.plain_run_checks;
   std::vector<sg::RunFlag> notes;
   const auto flags = sg::check_runs(fit, co, ld.other_responses, ld.other_response_names, &notes);
   const auto lof = fit.lack_of_fit();
@@ -323,6 +325,10 @@ void setup_fit_command(CLI::App& root) {
       ->capture_default_str();
   c->add_flag("--deterministic", a->deterministic,
               "the data comes from a deterministic simulator: replicates must agree exactly");
+  c->add_flag("--plain-run-checks", a->plain_run_checks,
+              "with exactly agreeing replicates, flag outliers and swaps without first trying "
+              "the smooth terms (cubes, fourth powers) that would explain them as curvature "
+              "(docs/surrogate.md)");
   c->add_option("--flag-alpha", a->flag_alpha, "family-wise alpha of the run checks")
       ->capture_default_str();
   c->add_option("--outlier-t", a->outlier_t,

@@ -61,6 +61,32 @@ TEST(FitCli, JsonContract) {
   EXPECT_FALSE(f11);
 }
 
+// The reference campaign's CCD (one deterministic run, exact replicates): the sample's
+// curvature is a note by default, the old swap flag with --plain-run-checks.
+TEST(FitCli, SmoothMisfitOfDeterministicDataIsANote) {
+  const std::string data = source_path("examples/paper/results/results-calibrated.csv");
+  const std::string args = "fit --data '" + data + "' --factors '" +
+                           source_path("examples/paper/factors.json") +
+                           "' --response sample_c@80s --json";
+  for (const bool plain : {false, true}) {
+    auto r = run_cli(args + (plain ? " --plain-run-checks" : ""));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Json j = Json::parse(r.out);
+    const Json& flagged = j.at(plain ? "flags" : "notes");
+    EXPECT_EQ(j.at(plain ? "notes" : "flags").size(), 0u) << r.out.substr(0, 300);
+    ASSERT_EQ(flagged.size(), 2u);
+    for (const auto& f : flagged) {
+      EXPECT_TRUE(f["run"] == "14" || f["run"] == "23") << f;
+      EXPECT_EQ(f["kind"], plain ? "swapped_responses" : "lack_of_fit");
+    }
+  }
+  auto text = run_cli("fit --data '" + data + "' --factors '" +
+                      source_path("examples/paper/factors.json") + "' --response sample_c@80s");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("Run checks: none flagged"), std::string::npos);
+  EXPECT_NE(text.out.find("Run notes (not flags): 2"), std::string::npos);
+}
+
 TEST(FitCli, ExchangedTable4BackwardKeepsThePaperTerms) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
       {"bit", {"Intercept", "Kp", "Cp", "Kg", "Kp^2", "Kg^2"}},
