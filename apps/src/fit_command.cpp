@@ -201,12 +201,14 @@ void run_fit(const FitArgs& a) {
                                   {"cooks_d", num(d.cooks_d)},
                                   {"dffits", num(d.dffits)}});
     }
-    j["flags"] = Json::array();
-    for (const auto& f : flags)
-      j["flags"].push_back({{"run", f.run}, {"kind", f.kind}, {"message", f.message}});
-    j["notes"] = Json::array();
-    for (const auto& f : notes)
-      j["notes"].push_back({{"run", f.run}, {"kind", f.kind}, {"message", f.message}});
+    auto rows = [](const std::vector<sg::RunFlag>& v) {
+      Json r = Json::array();
+      for (const auto& f : v)
+        r.push_back({{"run", f.run}, {"kind", f.kind}, {"message", f.message}});
+      return r;
+    };
+    j["flags"] = rows(flags);
+    j["notes"] = rows(notes);
     j["reduction"] = Json::array();
     for (const auto& s : red.steps)
       j["reduction"].push_back({{"action", s.action}, {"term", s.term}, {"value", num(s.value)}});
@@ -282,9 +284,12 @@ void run_fit(const FitArgs& a) {
     o << "none flagged\n";
   else
     o << flags.size() << " flag(s)\n";
-  for (const auto& f : flags) o << "  run " << f.run << " [" << f.kind << "] " << f.message << "\n";
+  auto list = [&](const std::vector<sg::RunFlag>& v) {
+    for (const auto& f : v) o << "  run " << f.run << " [" << f.kind << "] " << f.message << "\n";
+  };
+  list(flags);
   if (!notes.empty()) o << "Run notes (not flags): " << notes.size() << "\n";
-  for (const auto& f : notes) o << "  run " << f.run << " [" << f.kind << "] " << f.message << "\n";
+  list(notes);
   if (a.summary) {
     const auto fs = sg::summarize_orders(ld.data);
     o << "\nFit summary (sequential model sums of squares):\n";

@@ -78,7 +78,7 @@ std::optional<SmoothExtension> smooth_extension(const ResponseSurfaceFit& fit, i
       na.push_back(d.factors[static_cast<std::size_t>(j)].name + "^" + std::to_string(power));
       if (groups - static_cast<double>(Xa.cols()) < 2) break;  // keep σ estimable
       try {
-        (void)fit_least_squares(Xa, d.y, na, "smooth-misfit check");
+        e.ls = fit_least_squares(Xa, d.y, na, "smooth-misfit check");
       } catch (const core::InputError&) {
         continue;  // the design does not estimate this term beside the others
       }
@@ -89,8 +89,16 @@ std::optional<SmoothExtension> smooth_extension(const ResponseSurfaceFit& fit, i
   }
   e.df_noise = groups - static_cast<double>(e.X.cols());
   if (e.added.empty() || e.df_noise < 2) return std::nullopt;
-  e.ls = fit_least_squares(e.X, d.y, names, "smooth-misfit check");
-  return e;
+  return e;  // e.ls is the fit of the last accepted extension, e.X's
+}
+
+// Residual SS after exchanging the responses of runs i and j: the residuals change by
+// c·(m_i − m_j), with M = I − H and c = y_j − y_i, so it is known in closed form.
+double exchanged_sse(const LeastSquares& ls, const Eigen::MatrixXd& H, const Eigen::VectorXd& y,
+                     int i, int j) {
+  const double c = y(j) - y(i);
+  const double mii = 1 - H(i, i), mjj = 1 - H(j, j), mij = -H(i, j);
+  return ls.sse + 2 * c * (ls.residuals(i) - ls.residuals(j)) + c * c * (mii + mjj - 2 * mij);
 }
 
 std::string joined(const std::vector<std::string>& v) {
@@ -352,8 +360,7 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
     }
   }
 
-  // Swapped responses: exchanging y_i and y_j changes the residuals by c·(m_i − m_j), with
-  // M = I − H and c = y_j − y_i, so the new SSE is known in closed form for every pair.
+  // Swapped responses: the SSE after each exchange in closed form (exchanged_sse).
   if (df_noise > 1 && ls.sse > 0) {
     const Eigen::MatrixXd H = fit.model_matrix() * ls.xtx_inv * fit.model_matrix().transpose();
     const double df = df_noise;
@@ -363,10 +370,7 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
     for (int i = 0; i < n; ++i) {
       for (int j = i + 1; j < n; ++j) {
         if (setting_of[i] == setting_of[j]) continue;
-        const double c = d.y(j) - d.y(i);
-        const double mii = 1 - H(i, i), mjj = 1 - H(j, j), mij = -H(i, j);
-        const double sse =
-            ls.sse + 2 * c * (ls.residuals(i) - ls.residuals(j)) + c * c * (mii + mjj - 2 * mij);
+        const double sse = exchanged_sse(ls, H, d.y, i, j);
         // A swap must explain more than deleting either run alone would: otherwise one bad
         // value (an outlier, a copy) is "repaired" by trading it with an innocent run.
         const double alone = std::min(deleted_sse[i], deleted_sse[j]);
@@ -393,10 +397,7 @@ std::vector<RunFlag> check_runs(const ResponseSurfaceFit& fit, const RunCheckOpt
         if (ext) {
           const LeastSquares& la = ext->ls;
           const Eigen::MatrixXd Ha = ext->X * la.xtx_inv * ext->X.transpose();
-          const double c = d.y(bj) - d.y(bi);
-          const double sse_a = std::max(la.sse + 2 * c * (la.residuals(bi) - la.residuals(bj)) +
-                                            c * c * (2 - Ha(bi, bi) - Ha(bj, bj) + 2 * Ha(bi, bj)),
-                                        0.0);
+          const double sse_a = std::max(exchanged_sse(la, Ha, d.y, bi, bj), 0.0);
           const double dfa = ext->df_noise;
           // An exchange that the extension fits as well as the data (two axial points of
           // different factors: each axial level has its own terms then) is no evidence.
