@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "heat_test_util.h"
+#include "icedrill/core/error.h"
 
 using namespace heat_test;
 
@@ -120,4 +121,32 @@ TEST(HeatDrill, SensorLagOnRamp) {
   // Holding T at its end-of-step value leads the exact lag by at most r·dt.
   EXPECT_NEAR(r.bit_temperature_c, lagged, ramp * dt);
   EXPECT_LT(r.bit_temperature_c, r.bit_element_c - 0.5 * ramp * tau);
+}
+
+// The heat pulse: P over [start, start + duration] into the bit, split exactly at the window's
+// ends whatever the steps (0.3 s steps against a 0.45-s pulse from 0.2 s), nothing outside.
+TEST(HeatDrill, HeatPulseDepositsPowerTimesOverlap) {
+  const Bed bed = one_particle();
+  Json s = scenario({"heat_pulse"});
+  s["heat"]["heat_pulse"] = {{"power_w", 3.0}, {"start_s", 0.2}, {"duration_s", 0.45}};
+  auto m = make(s, bed);
+  const double dt = 0.3;
+  const double cap = 7850.0 * M_PI * 0.0125 * 0.0125 * 0.005 * 600.0;
+  // Step [0, 0.3): overlap 0.1 s; [0.3, 0.6): 0.3 s; [0.6, 0.9): 0.05 s; [0.9, 1.2): none.
+  const double expected[] = {0.3, 1.2, 1.35, 1.35};
+  for (int n = 0; n < 4; ++n) {
+    m->advance(drive_step(n * dt, dt, 0.0), bed.view(), bed.drill);
+    const auto r = m->results()[0];
+    EXPECT_NEAR(r.stored_drill_j, expected[n], 1e-12) << "step " << n;
+    ASSERT_EQ(r.ledger.size(), 1u);
+    EXPECT_EQ(r.ledger[0].name, "heat_pulse");
+    EXPECT_NEAR(r.ledger[0].joules, expected[n], 1e-12);
+    EXPECT_NEAR(r.bit_element_c, -115.0 + expected[n] / cap, 1e-9);
+    EXPECT_DOUBLE_EQ(m->drill_temperatures()(1, 0), 158.15);
+  }
+  // Unknown keys and negative power are input errors.
+  s["heat"]["heat_pulse"] = {{"power", 3.0}};
+  EXPECT_THROW(make(s, bed), icedrill::core::InputError);
+  s["heat"]["heat_pulse"] = {{"power_w", -1.0}};
+  EXPECT_THROW(make(s, bed), icedrill::core::InputError);
 }

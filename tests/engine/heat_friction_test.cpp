@@ -97,3 +97,35 @@ TEST(HeatFriction, FixedPartitionAndParticleContacts) {
   EXPECT_GT(m->drill_temperatures()(3, 0), 158.15);
   EXPECT_DOUBLE_EQ(m->drill_temperatures()(2, 0), 158.15);
 }
+
+// A drifting friction coefficient's heat: the dissipated energy scaled by 1 + r t at each
+// sub-step's midpoint, so that a constant dissipation power P gives P (t + r t²/2) exactly on
+// steps of any length; r = 0 is the plain term, and 1 + r t is held at zero once negative.
+TEST(HeatFriction, DriftScalesTheHeatByOnePlusRateTimesTime) {
+  Bed bed;
+  bed.add(0.0, 0.0, 0.05, 1e-3);
+  Json s = scenario({"friction"});
+  s["heat"]["lanes"] = Json::array({{{"name", "plain"}, {"set", Json::object()}},
+                                    {{"name", "up"}, {"set", {{"heat.friction.drift_per_s", 0.5}}}},
+                                    {{"name", "down"},
+                                     {"set", {{"heat.friction.drift_per_s", -2.0}}}}});
+  auto m = make(s, bed);
+  const double power = 1e-2, dt = 0.1;
+  const int steps = 10;
+  for (int k = 0; k < steps; ++k) {
+    en::ThermalStepInput in;
+    in.t0 = k * dt;
+    in.dt = dt;
+    in.drill.push_back({0, 0, 0.0, power * dt});
+    m->advance(in, bed.view(), bed.drill);
+  }
+  const double t = steps * dt;
+  const auto r = m->results();
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_NEAR(r[0].frictional_heat_j, power * t, 1e-15);
+  EXPECT_NEAR(r[1].frictional_heat_j, power * (t + 0.5 * t * t / 2.0), 1e-15);
+  // 1 − 2 t reaches zero at 0.5 s: the heat stops there (midpoints 0.05 … 0.45 give
+  // P dt Σ(1 − 2 t_mid) = P (0.5 − 0.25) for the first five steps).
+  EXPECT_NEAR(r[2].frictional_heat_j, power * 0.25, 1e-15);
+  for (const auto& lane : r) EXPECT_LT(lane.energy_balance_relative_error, 1e-9);
+}

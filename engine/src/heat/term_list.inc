@@ -10,3 +10,4 @@ ICEDRILL_HEAT_TERM(ice, false, "particle ice: heat capacity and Hertz-Knudsen su
 ICEDRILL_HEAT_TERM(wall_conduction, false, "conduction to container walls held at a fixed temperature")
 ICEDRILL_HEAT_TERM(drill_string, false, "heat leak from the top element into the drill string")
 ICEDRILL_HEAT_TERM(sensor_lag, false, "first-order thermocouple lag on the bit sensor")
+ICEDRILL_HEAT_TERM(heat_pulse, false, "a short burst of heat into the bit: power P over [start, start + duration]")
