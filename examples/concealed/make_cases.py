@@ -14,7 +14,7 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 32 and 33 (version 11; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
+from bed seeds 34 and 35 (version 12; version 11: 32 and 33; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
 12 and 13; version 5: 14 and 15; version 6: 16 and 17; version 7: 18 and 19), run b with
 timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
 diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
@@ -50,9 +50,11 @@ BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial
 # again, after the whiteness check after an AR fit was written on version 9's diagnoses;
 # version 11 (session 17) again, after the declared groups were answered whole on versions
 # 8-10's diagnoses.
+# Version 12 (session 18) again, after the engine gained the heat pulse and the friction drift
+# (two effects outside the library, neither a change of the diagnosis).
 RUNS = {
-    "a": {"bed.seed": 32},
-    "b": {"bed.seed": 33, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 34},
+    "b": {"bed.seed": 35, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -123,6 +125,17 @@ LANES = [
      "description": "a warm inclusion (-60 C) under the bit centre, met by the bit after ~0.4 s",
      "set": {"heat.initial_regions": [
          {"box_mm": [-6, 6, -6, 6, 9.0, 12.6], "temperature_c": -60}]}},
+    # outside the library (since version 12): engine effects the library has no candidate for
+    {"name": "ool_heat_pulse", "effect": "out_of_library",
+     "description": "a 50-ms burst of 0.2 W at the bit from 0.55 s (a chip wedged at the bit): "
+                    "a step of the bit's temperature",
+     "set": {**terms("heat_pulse"), "heat.heat_pulse.power_w": 0.2,
+             "heat.heat_pulse.start_s": 0.55, "heat.heat_pulse.duration_s": 0.05},
+     "both_runs": True},
+    {"name": "ool_friction_drift", "effect": "out_of_library",
+     "description": "the friction coefficient growing as mu0 (1 + t / 1 s) through the run "
+                    "(its heat side)",
+     "set": {"heat.friction.drift_per_s": 1.0}},
     {"name": "ool_warm_strata", "effect": "out_of_library",
      "description": "soil warming with depth (-180 C at the surface, -120 C below 11 mm): "
                     "a heat input that drifts as the bit goes down",
@@ -194,17 +207,20 @@ NOISE = {"phi": 0.8, "ar_sd": 1.0e-4, "white_sd": 0.6e-4, "quantum": 0.4e-4,
 # 1-s run is below 4 noise sd (drive power, contact conductance through G_real, which in 1 s
 # only acts between particles, soil c_p) or they have no magnitude to vary (the T-dependent
 # property switch). They stay in the runs so that their sizes can be read (truth/lanes_*).
+# The friction drift likewise: the frictional heat of the 1-s run is about 0.9 mJ, ~0.04 mK on
+# the bit's 11.6 J/K, so even a coefficient doubling within the run stays far below 4 sd.
 UNUSED = {"drive_power_lo", "drive_power_hi", "contact_g_lo", "contact_g_hi", "soil_cp_lo",
-          "soil_cp_hi", "tdep_properties"}
+          "soil_cp_hi", "tdep_properties", "ool_friction_drift"}
 SENSORS = ["bit", "element_6"]
 # Two noise seeds per (effect, magnitude): one per run. Each version's seeds are new (version 1:
 # 11, 21, nulls 101-105, 201-205; version 2: 12, 22, nulls 111-115, 211-215; version 3: 13,
 # 23, nulls 121-125, 221-225; version 4: 14, 24, nulls 131-135, 231-235; version 5: 15, 25,
 # nulls 141-145, 241-245; version 6: 16, 26, nulls 151-155, 251-255; version 7: 17, 27, nulls
 # 161-165, 261-265; version 8: 18, 28, nulls 171-175, 271-275; version 9: 19, 29, nulls
-# 181-185, 281-285; version 10: 20, 30, nulls 191-195, 291-295).
-NOISE_SEEDS = {"a": [41], "b": [51]}
-NULL_SEEDS = {"a": [301, 302, 303, 304, 305], "b": [401, 402, 403, 404, 405]}
+# 181-185, 281-285; version 10: 20, 30, nulls 191-195, 291-295; version 11: 41, 51, nulls
+# 301-305, 401-405).
+NOISE_SEEDS = {"a": [42], "b": [52]}
+NULL_SEEDS = {"a": [306, 307, 308, 309, 310], "b": [406, 407, 408, 409, 410]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
@@ -253,7 +269,7 @@ def stage_recordings():
             if lane["name"] in UNUSED:
                 continue
             seeds = NULL_SEEDS[run] if lane["effect"] == "none" else NOISE_SEEDS[run]
-            if lane["effect"] == "out_of_library":
+            if lane["effect"] == "out_of_library" and not lane.get("both_runs"):
                 seeds = seeds[:1] if run == "a" else []
             peaks = {s: max(abs(x - y) for x, y in zip(lanes[lane["name"]][s], lanes["null"][s]))
                      for s in SENSORS}
