@@ -40,6 +40,7 @@ struct DiagnoseArgs {
   bool no_bed_null = false;
   bool plain_whiteness = false;
   bool split_groups = false;
+  bool noise_only_rmse_check = false;
   bool linear_timing = false;
   int member_replays = 2;
   double step_scale = 1.0;
@@ -277,6 +278,7 @@ void run_diagnose(const DiagnoseArgs& a) {
   options.linear_timing = a.linear_timing;
   options.whiteness_after_ar = !a.plain_whiteness;
   options.name_whole_group = !a.split_groups;
+  options.bed_floor_check = !a.noise_only_rmse_check;
   std::vector<Simulator*> members;
   for (const auto& m : member_sims) members.push_back(m.get());
   const Attribution att = attribute(rec, sim, candidates, options, members);
@@ -300,6 +302,7 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"linear_timing", a.linear_timing},
                            {"whiteness_after_ar", !a.plain_whiteness},
                            {"name_whole_group", !a.split_groups},
+                           {"bed_floor_check", !a.noise_only_rmse_check},
                            {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
@@ -350,6 +353,10 @@ void setup_diagnose_command(CLI::App& root) {
                 "name a single member of a declared group when it beats the others by more "
                 "than the group margin (6 delta BIC), instead of the group (the naming before "
                 "session 17; docs/diagnose.md)");
+  cmd->add_flag("--noise-only-rmse-check", args->noise_only_rmse_check,
+                "with --realisations: hold the refit's RMSE to 1.5 x the noise sd alone, not to "
+                "1.5 x the larger of it and the bed floor (what a recording from another "
+                "member's bed leaves; the check before session 18; docs/diagnose.md)");
   cmd->add_flag("--no-bed-null", args->no_bed_null,
                 "with --realisations: name the winner on delta BIC > 10 alone, without checking "
                 "it against what each bed alone gives it (the bed null; docs/diagnose.md)");

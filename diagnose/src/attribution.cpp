@@ -11,6 +11,8 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_multimin.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
 #include <gsl/gsl_roots.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
@@ -824,6 +826,70 @@ Objective member_ensemble(const Recording& rec, Simulator& sim,
 }
 
 // `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
+// The bed floor (docs/diagnose.md, "The bed floor"): what a recording that differs from the
+// simulation by its bed and its thermocouple alone leaves after the realisation term. Each
+// member k in turn is the rig's bed: the fitted prediction moved to the ensemble mean plus
+// member k's deviation from the mean of the others (its deviation about the mean of all M,
+// unscaled, times M/(M − 1)), plus noise drawn from the objective's noise model (AR(1) + white
+// once refined, else the AR(p) fit; a fixed seed per member, so the floor is reproducible);
+// the objective without member k's shape gives the RMSE it leaves. Per sensor, the root mean
+// square over the members. Empty without an ensemble of at least three.
+std::map<std::string, double> bed_floor_rmse(const Objective& obj, const Prediction& fitted) {
+  std::map<std::string, double> floor;
+  const std::size_t m = obj.full_deviations.size();
+  if (m < 3 || obj.shapes.size() != m) return floor;
+  const double md = static_cast<double>(m);
+  const double unscale = 1.0 / std::sqrt((1.0 + 1.0 / md) / (md - 1.0));
+  const double loo = md / (md - 1.0);
+  const Recording& rec = *obj.rec;
+  const std::size_t n = rec.time_s.size();
+  std::unique_ptr<gsl_rng, void (*)(gsl_rng*)> rng(gsl_rng_alloc(gsl_rng_mt19937), gsl_rng_free);
+  std::map<std::string, double> sum;
+  for (std::size_t k = 0; k < m; ++k) {
+    gsl_rng_set(rng.get(), 20261222UL + k);
+    Recording pseudo = rec;
+    for (auto& sensor : pseudo.sensors) {
+      const auto& p = fitted.at(sensor.name);
+      const auto& sh = obj.shift.at(sensor.name);
+      const auto& dev = obj.full_deviations[k].at(sensor.name);
+      std::vector<double> noise(n, 0.0);
+      if (auto ss = obj.state_space.find(sensor.name); ss != obj.state_space.end()) {
+        const Ar1PlusWhite& w = ss->second;
+        const double eta = std::sqrt(std::max(w.ar_variance * (1.0 - w.phi * w.phi), 0.0));
+        double a = gsl_ran_gaussian(rng.get(), std::sqrt(std::max(w.ar_variance, 0.0)));
+        for (std::size_t i = 0; i < n; ++i) {
+          a = w.phi * a + gsl_ran_gaussian(rng.get(), eta);
+          noise[i] = a + gsl_ran_gaussian(rng.get(), std::sqrt(std::max(w.white_variance, 0.0)));
+        }
+      } else {
+        const NoiseModel& nm = obj.noise.at(sensor.name);
+        // AR(p) from rest, 200 samples of burn-in; hist[j] is x_{t−1−j}.
+        const double sd = std::sqrt(std::max(nm.innovation_variance, 0.0));
+        std::vector<double> hist(nm.phi.size(), 0.0);
+        for (std::size_t t = 0; t < 200 + n; ++t) {
+          double v = gsl_ran_gaussian(rng.get(), sd);
+          for (std::size_t j = 0; j < hist.size(); ++j) v += nm.phi[j] * hist[j];
+          if (!hist.empty()) {
+            std::rotate(hist.rbegin(), hist.rbegin() + 1, hist.rend());
+            hist[0] = v;
+          }
+          if (t >= 200) noise[t - 200] = v;
+        }
+      }
+      for (std::size_t i = 0; i < n; ++i)
+        sensor.values_c[i] = p[i] + sh[i] + loo * unscale * dev[i] + noise[i];
+    }
+    Objective o = obj;
+    o.rec = &pseudo;
+    o.shapes.erase(o.shapes.begin() + long(k));
+    o.full_deviations.clear();
+    const FitStats st = o.evaluate(fitted);
+    for (const auto& [name, r] : st.rmse_adjusted_c) sum[name] += r * r;
+  }
+  for (const auto& [name, sq] : sum) floor[name] = std::sqrt(sq / md);
+  return floor;
+}
+
 CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate& cand,
                            const Objective& obj, const AttributionOptions& opt,
                            const std::vector<Simulator*>& members) {
@@ -868,6 +934,12 @@ CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate
     check.shapes = own_beds.shapes;
     check.timing_sd_s = own_beds.timing_sd_s;
     out.rmse_own_beds_c = check.evaluate(out.fitted).rmse_adjusted_c;
+    if (opt.bed_floor_check) {
+      check.full_deviations = own_beds.full_deviations;
+      out.rmse_bed_floor_c = bed_floor_rmse(check, out.fitted);
+    }
+  } else if (opt.bed_floor_check && !own.shapes.empty()) {
+    out.rmse_bed_floor_c = bed_floor_rmse(own, out.fitted);
   }
   Eigen::MatrixXd bed;
   if (!own.shapes.empty() && !u.empty()) {
@@ -1474,10 +1546,13 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
   for (const auto& sl : out.after.sensors) {
     const double sd = std::sqrt(sl.noise.variance);
     const double rmse = model_rmse(*best, sl.sensor);
-    if (rmse > options.rmse_noise_ratio_max * sd) {
+    const auto fl = best->rmse_bed_floor_c.find(sl.sensor);
+    const double floor = fl != best->rmse_bed_floor_c.end() ? fl->second : 0.0;
+    if (rmse > options.rmse_noise_ratio_max * std::max(sd, floor)) {
       problems.push_back("refit RMSE " + std::to_string(rmse) + " K on " + sl.sensor +
                          " is more than " + std::to_string(options.rmse_noise_ratio_max) +
-                         " x its noise sd " + std::to_string(sd) + " K");
+                         " x its noise sd " + std::to_string(sd) + " K" +
+                         (floor > sd ? " and its bed floor " + std::to_string(floor) + " K" : ""));
     }
   }
   // The whiteness p-value is the worst sensor's: Bonferroni over the sensors.
@@ -1616,6 +1691,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
       c["simulations"] = f.evaluations;
       c["member_replays"] = f.member_replays;
       if (!f.rmse_own_beds_c.empty()) c["rmse_own_beds_c"] = f.rmse_own_beds_c;
+      if (!f.rmse_bed_floor_c.empty()) c["rmse_bed_floor_c"] = f.rmse_bed_floor_c;
       c["estimates"] = core::Json::array();
       for (const auto& e : f.estimates) {
         c["estimates"].push_back({{"path", e.path},

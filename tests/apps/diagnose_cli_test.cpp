@@ -140,15 +140,24 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   // ΔBICs empty when the winner does not clear 10).
   EXPECT_TRUE(first["engine"]["bed_null"].get<bool>());
   EXPECT_FALSE(first["engine"]["linear_timing"].get<bool>());
+  // The RMSE check against the bed floor is the default: every fitted candidate has one.
+  EXPECT_TRUE(first["engine"]["bed_floor_check"].get<bool>());
+  for (const auto& c : first["candidates"]) {
+    if (c["supported"].get<bool>()) {
+      EXPECT_TRUE(c.contains("rmse_bed_floor_c")) << c["name"];
+    }
+  }
   ASSERT_TRUE(first.contains("bed_null"));
   EXPECT_TRUE(first["bed_null"]["delta_bic"].is_array());
   // Stored runs reused (and the comparison switches taken); the traces made on two workers
   // equal those made on one.
-  const auto again = diagnose("two", 1, " --no-bed-null --linear-timing");
+  const auto again = diagnose("two", 1, " --no-bed-null --linear-timing --noise-only-rmse-check");
   EXPECT_EQ(again["engine"]["realisations_reused"].get<int>(), 2);
   EXPECT_TRUE(again["engine"]["trace_reused"].get<bool>());
   EXPECT_FALSE(again["engine"]["bed_null"].get<bool>());
   EXPECT_TRUE(again["engine"]["linear_timing"].get<bool>());
+  EXPECT_FALSE(again["engine"]["bed_floor_check"].get<bool>());
+  for (const auto& c : again["candidates"]) EXPECT_FALSE(c.contains("rmse_bed_floor_c"));
   EXPECT_TRUE(again["bed_null"]["delta_bic"].empty());
   for (const char* f : {"tiny.trace.realisation-1", "tiny.trace.realisation-2"})
     std::filesystem::remove(dir / f);

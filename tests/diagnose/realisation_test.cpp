@@ -472,5 +472,65 @@ TEST(BedRealisation, AHeatTermOnSuchABedBeatsTheBedNull) {
   EXPECT_GT(a.best()->delta_bic, a.bed_null_threshold);
 }
 
+// The bed floor (docs/diagnose.md, "The bed floor"). With members identical to the primary bed
+// no bed differs, and the floor is what the thermocouple alone leaves: the recording's noise
+// sd (0.095 K: AR(1) sd 0.08 with φ 0.9, white 0.05, quantum 0.05), less the little that the
+// offset takes from 240 strongly correlated samples.
+TEST(BedRealisation, IdenticalMembersGiveTheNoiseAsTheBedFloor) {
+  const Recording rec =
+      recording_on_bed(1.0, with_term("convection", "heat.convection.coefficient", 10.0), 45);
+  LumpedSimulator sim, copy1, copy2, copy3;
+  const Attribution a =
+      attribute(rec, sim, select_candidates(default_candidate_library(), "convection"), {},
+                {&copy1, &copy2, &copy3});
+  ASSERT_EQ(a.ranked.size(), 1u);
+  const CandidateFit& f = a.ranked.front();
+  ASSERT_EQ(f.rmse_bed_floor_c.size(), 2u);
+  const double sd = std::sqrt(0.05 * 0.05 + 0.08 * 0.08 + 0.05 * 0.05 / 12.0);
+  for (const auto& [sensor, floor] : f.rmse_bed_floor_c) {
+    EXPECT_GT(floor, 0.75 * sd) << sensor;
+    EXPECT_LT(floor, 1.15 * sd) << sensor;
+  }
+  EXPECT_TRUE(a.to_json(rec)["candidates"][0].contains("rmse_bed_floor_c"));
+  AttributionOptions plain;
+  plain.bed_floor_check = false;
+  const Attribution b =
+      attribute(rec, sim, select_candidates(default_candidate_library(), "convection"), plain,
+                {&copy1, &copy2, &copy3});
+  EXPECT_TRUE(b.ranked.front().rmse_bed_floor_c.empty());
+}
+
+// Convection (h = 10) hidden on a rig bed whose power swings by −30 % over 250 s, slower than
+// any of the six members' swings: the right refit leaves the part of the bed that the members
+// do not span, and measured against the thermocouple's noise alone the refit is rejected
+// ("unexplained"). The members, each playing the rig's bed in turn, leave as much: against
+// the bed floor the refit is accepted and convection named.
+TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedFloor) {
+  SimSettings hidden = with_term("convection", "heat.convection.coefficient", 10.0);
+  LumpedTruthExtras x;
+  x.ripple = -0.3;
+  x.ripple_period_s = 250.0;
+  const Recording rec =
+      make_recording(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, x).run(hidden), 44);
+  LumpedSimulator sim;
+  const std::vector<Candidate> lib =
+      select_candidates(default_candidate_library(), "convection,soil_conductivity,sensor_lag");
+  AttributionOptions plain;
+  plain.bed_floor_check = false;
+  const Attribution without = attribute(rec, sim, lib, plain, swinging_members());
+  EXPECT_EQ(without.verdict, "unexplained") << without.reason;
+  EXPECT_EQ(without.closest, "convection");
+  EXPECT_NE(without.reason.find("noise sd"), std::string::npos) << without.reason;
+  const Attribution with = attribute(rec, sim, lib, {}, swinging_members());
+  ASSERT_EQ(with.verdict, "missing_physics") << with.reason;
+  EXPECT_EQ(with.named, "convection");
+  const CandidateFit& f = *with.best();
+  ASSERT_EQ(f.rmse_bed_floor_c.count("bit"), 1u);
+  // The floor is what lets it through: above two thirds of the refit's RMSE after the
+  // realisation term (the check's factor 1.5; fixed members, so no member replays).
+  ASSERT_TRUE(f.rmse_own_beds_c.empty());
+  EXPECT_GT(1.5 * f.rmse_bed_floor_c.at("bit"), f.stats.rmse_adjusted_c.at("bit"));
+}
+
 }  // namespace
 }  // namespace icedrill::diagnose

@@ -105,10 +105,10 @@ TEST(HeatFriction, DriftScalesTheHeatByOnePlusRateTimesTime) {
   Bed bed;
   bed.add(0.0, 0.0, 0.05, 1e-3);
   Json s = scenario({"friction"});
-  s["heat"]["lanes"] = Json::array({{{"name", "plain"}, {"set", Json::object()}},
-                                    {{"name", "up"}, {"set", {{"heat.friction.drift_per_s", 0.5}}}},
-                                    {{"name", "down"},
-                                     {"set", {{"heat.friction.drift_per_s", -2.0}}}}});
+  s["heat"]["lanes"] =
+      Json::array({{{"name", "plain"}, {"set", Json::object()}},
+                   {{"name", "up"}, {"set", {{"heat.friction.drift_per_s", 0.5}}}},
+                   {{"name", "down"}, {"set", {{"heat.friction.drift_per_s", -2.0}}}}});
   auto m = make(s, bed);
   const double power = 1e-2, dt = 0.1;
   const int steps = 10;

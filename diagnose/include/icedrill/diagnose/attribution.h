@@ -57,6 +57,12 @@ struct AttributionOptions {
   // short-scale noise sd (located noise model of the refit residual): a candidate that only
   // takes the edge off a mismatch it cannot shape is not the explanation.
   double rmse_noise_ratio_max = 1.5;
+  // With a bed-realisation ensemble, the RMSE check's reference is the larger of the noise sd
+  // and the bed floor: the RMSE that a recording differing from the simulation by its bed and
+  // its thermocouple alone leaves after the realisation term (each member in turn playing the
+  // rig's bed, noise drawn from the fitted model; docs/diagnose.md, "The bed floor", session
+  // 18). false: the noise sd alone, as before.
+  bool bed_floor_check = true;
   // After refinement, whiten with the AR(1)+white thermocouple model (Kalman filter, exact
   // ML) rather than the AR(p) fit: see noise_model.h.
   bool state_space_noise = true;
@@ -141,6 +147,9 @@ struct CandidateFit {
   // timing; a lower heat capacity scales every bed's deviation). The likelihood keeps the
   // baseline's shapes. Empty without member replays.
   std::map<std::string, double> rmse_own_beds_c;
+  // With an ensemble: per sensor, the RMSE a recording from another member's bed with this
+  // candidate's physics and the fitted noise would leave (AttributionOptions::bed_floor_check).
+  std::map<std::string, double> rmse_bed_floor_c;
   int evaluations = 0;
 };
 

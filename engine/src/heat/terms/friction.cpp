@@ -87,7 +87,8 @@ class Friction final : public HeatTerm {
 
  private:
   int drill_line_, to_drill_line_, pp_line_;
-  LaneRow on_, pp_on_, fixed_, fixed_beta_, drift_, scale_, share_, beta_, acc_, acc_drill_, heat_, to_drill_;
+  LaneRow on_, pp_on_, fixed_, fixed_beta_, drift_, scale_, share_, beta_, acc_, acc_drill_, heat_,
+      to_drill_;
   double rho_p_ = 3000.0, rho_d_ = 7850.0;
 };
 
