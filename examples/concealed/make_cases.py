@@ -14,7 +14,7 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 36 and 37 (version 13; version 12: 34 and 35; version 11: 32 and 33; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
+from bed seeds 38 and 39 (version 14; version 13: 36 and 37; version 12: 34 and 35; version 11: 32 and 33; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
 12 and 13; version 5: 14 and 15; version 6: 16 and 17; version 7: 18 and 19), run b with
 timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
 diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
@@ -52,10 +52,12 @@ BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial
 # 8-10's diagnoses.
 # Version 12 (session 18) again, after the engine gained the heat pulse and the friction drift
 # (two effects outside the library, neither a change of the diagnosis); version 13 (session
-# 18) again, after the RMSE check against the bed floor was written on versions 10-12.
+# 18) again, after the RMSE check against the bed floor was written on versions 10-12;
+# version 14 (session 18) again, with a second, larger heat pulse (no change of the
+# diagnosis).
 RUNS = {
-    "a": {"bed.seed": 36},
-    "b": {"bed.seed": 37, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 38},
+    "b": {"bed.seed": 39, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -131,6 +133,15 @@ LANES = [
      "description": "a 50-ms burst of 0.2 W at the bit from 0.55 s (a chip wedged at the bit): "
                     "a step of the bit's temperature",
      "set": {**terms("heat_pulse"), "heat.heat_pulse.power_w": 0.2,
+             "heat.heat_pulse.start_s": 0.55, "heat.heat_pulse.duration_s": 0.05},
+     "both_runs": True},
+    # Version 14: the same burst at four times the power (40 mJ, a 3.4 mK step). The 0.2-W
+    # pulse was not found in versions 12 and 13: its step is within the largest 50-ms change
+    # that the beds leave in the nulls' residuals (1.0-1.4 mK), so it tests nothing but
+    # detection; this one lies above it and tests the answer "unexplained".
+    {"name": "ool_heat_pulse_hi", "effect": "out_of_library",
+     "description": "a 50-ms burst of 0.8 W at the bit from 0.55 s: a 3.4 mK step",
+     "set": {**terms("heat_pulse"), "heat.heat_pulse.power_w": 0.8,
              "heat.heat_pulse.start_s": 0.55, "heat.heat_pulse.duration_s": 0.05},
      "both_runs": True},
     {"name": "ool_friction_drift", "effect": "out_of_library",
@@ -219,9 +230,10 @@ SENSORS = ["bit", "element_6"]
 # nulls 141-145, 241-245; version 6: 16, 26, nulls 151-155, 251-255; version 7: 17, 27, nulls
 # 161-165, 261-265; version 8: 18, 28, nulls 171-175, 271-275; version 9: 19, 29, nulls
 # 181-185, 281-285; version 10: 20, 30, nulls 191-195, 291-295; version 11: 41, 51, nulls
-# 301-305, 401-405; version 12: 42, 52, nulls 306-310, 406-410).
-NOISE_SEEDS = {"a": [43], "b": [53]}
-NULL_SEEDS = {"a": [311, 312, 313, 314, 315], "b": [411, 412, 413, 414, 415]}
+# 301-305, 401-405; version 12: 42, 52, nulls 306-310, 406-410; version 13: 43, 53, nulls
+# 311-315, 411-415).
+NOISE_SEEDS = {"a": [44], "b": [54]}
+NULL_SEEDS = {"a": [316, 317, 318, 319, 320], "b": [416, 417, 418, 419, 420]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
