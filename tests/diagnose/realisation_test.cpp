@@ -452,15 +452,21 @@ TEST(BedRealisation, ABedLikeTheMembersIsNoFalseAlarmUnderTheBedNull) {
   EXPECT_EQ(j["bed_null"]["delta_bic"].size(), 6u);
 }
 
-TEST(BedRealisation, AHeatTermOnSuchABedBeatsTheBedNull) {
-  // The same bed with convection (h = 10 W/(m² K)) hidden: the candidate gains far more than
-  // any member gives it, and is named.
-  SimSettings hidden = with_term("convection", "heat.convection.coefficient", 10.0);
+// Convection (h = 10 W/(m² K)) hidden on a rig bed whose power swings by `amp` over 250 s
+// (slower than any member's swing), recorded with noise seed 44.
+Recording convection_on_a_slow_swing(double amp) {
   LumpedTruthExtras x;
-  x.ripple = -0.12;
+  x.ripple = amp;
   x.ripple_period_s = 250.0;
-  const Recording rec =
-      make_recording(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, x).run(hidden), 44);
+  return make_recording(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, x)
+                            .run(with_term("convection", "heat.convection.coefficient", 10.0)),
+                        44);
+}
+
+TEST(BedRealisation, AHeatTermOnSuchABedBeatsTheBedNull) {
+  // The same bed with convection hidden: the candidate gains far more than any member gives
+  // it, and is named.
+  const Recording rec = convection_on_a_slow_swing(-0.12);
   LumpedSimulator sim;
   const Attribution a =
       attribute(rec, sim, default_candidate_library(), swing_options(), swinging_members());
@@ -506,12 +512,7 @@ TEST(BedRealisation, IdenticalMembersGiveTheNoiseAsTheBedFloor) {
 // ("unexplained"). The members, each playing the rig's bed in turn, leave as much: against
 // the bed floor the refit is accepted and convection named.
 TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedFloor) {
-  SimSettings hidden = with_term("convection", "heat.convection.coefficient", 10.0);
-  LumpedTruthExtras x;
-  x.ripple = -0.3;
-  x.ripple_period_s = 250.0;
-  const Recording rec =
-      make_recording(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, x).run(hidden), 44);
+  const Recording rec = convection_on_a_slow_swing(-0.3);
   LumpedSimulator sim;
   const std::vector<Candidate> lib =
       select_candidates(default_candidate_library(), "convection,soil_conductivity,sensor_lag");
