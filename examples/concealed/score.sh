@@ -86,7 +86,8 @@ for c in cases:
         poor_holdout = d is not None and d.get("holdout", {}).get("done") and not d["holdout"]["ok"]
         ok = verdict == "unexplained" or (verdict == "missing_physics" and poor_holdout)
         ool_ok += 1 if ok else 0
-        mark = "ok" if ok else "CONFIDENT WRONG NAME"
+        mark = "ok" if ok else ("MISSED (nothing found)" if verdict == "no_significant_missing_physics"
+                                else "CONFIDENT WRONG NAME")
     else:
         effects += 1
         ok = verdict == "missing_physics" and (named == eff or eff in members)
