@@ -825,7 +825,6 @@ Objective member_ensemble(const Recording& rec, Simulator& sim,
   return ens;
 }
 
-// `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
 // The bed floor (docs/diagnose.md, "The bed floor"): what a recording that differs from the
 // simulation by its bed and its thermocouple alone leaves after the realisation term. Each
 // member k in turn is the rig's bed: the fitted prediction moved to the ensemble mean plus
@@ -890,6 +889,7 @@ std::map<std::string, double> bed_floor_rmse(const Objective& obj, const Predict
   return floor;
 }
 
+// `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
 CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate& cand,
                            const Objective& obj, const AttributionOptions& opt,
                            const std::vector<Simulator*>& members) {

@@ -66,6 +66,16 @@ LaneRow TermSetup::number(const std::string& key, double fallback, double lo, do
   return out;
 }
 
+int TermSetup::bit_elements() const {
+  const LaneRow n = number("elements", 1, 1, geom.elements);
+  for (int l = 0; l < lane_count(); ++l) {
+    if (n(l) != n(0))
+      throw core::InputError("heat." + name + ".elements differs between lanes", where(l),
+                             "give every lane the same number of bit elements");
+  }
+  return static_cast<int>(n(0));
+}
+
 std::vector<std::string> TermSetup::text(const std::string& key, const std::string& fallback,
                                          std::initializer_list<std::string_view> allowed) const {
   std::vector<std::string> out;

@@ -166,7 +166,16 @@ struct TermSetup {
   std::vector<std::string> text(const std::string& key, const std::string& fallback,
                                 std::initializer_list<std::string_view> allowed) const;
   LaneRow flag(const std::string& key, bool fallback) const;
+  // heat.<name>.elements: how many drill elements from the bit take a bit heat source (1 by
+  // default, at most all), the same in every lane (InputError otherwise).
+  int bit_elements() const;
 };
+
+// Adds `heat` (J per lane) to the first `elements` drill elements, shared equally.
+inline void add_to_bit(StepContext& ctx, const LaneRow& heat, int elements) {
+  const double share = 1.0 / elements;
+  for (int e = 0; e < elements; ++e) ctx.d_drill_energy.row(e) += heat * share;
+}
 
 using TermFactory = std::unique_ptr<HeatTerm> (*)(const TermSetup&);
 

@@ -7,7 +7,6 @@
 #include <numbers>
 
 #include "../heat_term.h"
-#include "icedrill/core/error.h"
 
 namespace icedrill::engine::heat {
 namespace {
@@ -20,7 +19,7 @@ class BitSource final : public HeatTerm {
     const auto mode = s.text("mode", "drive_power", {"drive_power", "specific_energy"});
     const LaneRow eta = s.number("efficiency", 0.5, 0.0, 1.0);
     const LaneRow sce = s.number("specific_energy_j_per_m3", 0.0, 0.0, 1e12);
-    const LaneRow n = s.number("elements", 1, 1, s.geom.elements);
+    elements_ = s.bit_elements();
     const int L = s.lane_count();
     drive_.resize(L);
     cutting_.resize(L);
@@ -28,11 +27,7 @@ class BitSource final : public HeatTerm {
       const bool drive = mode[static_cast<std::size_t>(l)] == "drive_power";
       drive_(l) = drive ? eta(l) * s.on(l) : 0.0;
       cutting_(l) = drive ? 0.0 : sce(l) * s.on(l);
-      if (n(l) != n(0))
-        throw core::InputError("heat.bit_source.elements differs between lanes", s.where(l),
-                               "give every lane the same number of bit elements");
     }
-    elements_ = static_cast<int>(n(0));
     heat_.resize(L);
   }
 
@@ -43,8 +38,7 @@ class BitSource final : public HeatTerm {
     const double removal =
         cutting ? std::numbers::pi * r * r * std::max(ctx.drill.feed_speed, 0.0) : 0.0;
     heat_ = (drive_ * torque_power + cutting_ * removal) * ctx.dt_sub;
-    const double share = 1.0 / elements_;
-    for (int e = 0; e < elements_; ++e) ctx.d_drill_energy.row(e) += heat_ * share;
+    add_to_bit(ctx, heat_, elements_);
     ctx.ledger.book(line_, heat_);
   }
 

@@ -7,7 +7,6 @@
 #include <algorithm>
 
 #include "../heat_term.h"
-#include "icedrill/core/error.h"
 
 namespace icedrill::engine::heat {
 namespace {
@@ -20,13 +19,7 @@ class HeatPulse final : public HeatTerm {
     power_ = s.on * s.number("power_w", 0.0, 0.0, 1e6);
     start_ = s.number("start_s", 0.0, 0.0, 1e7);
     end_ = start_ + s.number("duration_s", 0.0, 0.0, 1e7);
-    const LaneRow n = s.number("elements", 1, 1, s.geom.elements);
-    for (int l = 0; l < s.lane_count(); ++l) {
-      if (n(l) != n(0))
-        throw core::InputError("heat.heat_pulse.elements differs between lanes", s.where(l),
-                               "give every lane the same number of bit elements");
-    }
-    elements_ = static_cast<int>(n(0));
+    elements_ = s.bit_elements();
     heat_.resize(s.lane_count());
   }
 
@@ -35,8 +28,7 @@ class HeatPulse final : public HeatTerm {
       const double a = ctx.sub_t0(l), b = a + ctx.dt_sub(l);
       heat_(l) = power_(l) * std::max(0.0, std::min(b, end_(l)) - std::max(a, start_(l)));
     }
-    const double share = 1.0 / elements_;
-    for (int e = 0; e < elements_; ++e) ctx.d_drill_energy.row(e) += heat_ * share;
+    add_to_bit(ctx, heat_, elements_);
     ctx.ledger.book(line_, heat_);
   }
 
