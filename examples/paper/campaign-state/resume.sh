@@ -3,18 +3,24 @@
 # outside the repository, from the state saved in this folder (save.sh), with icedrill built
 # from the commit the campaign started with (state/COMMIT), so that every piece of the run
 # comes from the same code. Runs in the background; progress goes to WORK/campaign.log.
-# Usage: examples/paper/campaign-state/resume.sh WORK_FOLDER [THREADS]
+# Usage: examples/paper/campaign-state/resume.sh WORK_FOLDER [THREADS] [STATE]
+# STATE names the saved state in this folder: state (the first campaign, default) or state-gr
+# (the CCD at the calibrated drill-contact modulus, gr-design.py). STATE/DESIGN names the
+# design script (default calibration-design.py).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
-work=${1:?usage: resume.sh WORK_FOLDER [THREADS]}
+work=${1:?usage: resume.sh WORK_FOLDER [THREADS] [STATE]}
 threads=${2:-2}
+st="$here/${3:-state}"
+[ -d "$st" ] || { echo "resume.sh: no saved state $st" >&2; exit 2; }
+design_script=$(cat "$st/DESIGN" 2>/dev/null || echo calibration-design.py)
 mkdir -p "$work/out"
 work=$(cd "$work" && pwd)
 if pgrep -f "icedrill campaign .* -o $work/out" > /dev/null; then
   echo "resume.sh: a campaign into $work/out is already running" >&2; exit 2
 fi
-commit=$(cat "$here/state/COMMIT" 2>/dev/null || git -C "$repo" rev-parse HEAD)
+commit=$(cat "$st/COMMIT" 2>/dev/null || git -C "$repo" rev-parse HEAD)
 # The binary, built once per work folder from that commit (a git worktree of this repository).
 if [ ! -x "$work/icedrill" ]; then
   src="$work/src"
@@ -25,24 +31,24 @@ if [ ! -x "$work/icedrill" ]; then
   cp "$src/build/bin/icedrill" "$work/icedrill"
 fi
 echo "$commit" > "$work/COMMIT"
-[ -f "$here/state/HISTORY" ] && [ ! -f "$work/HISTORY" ] && cp "$here/state/HISTORY" "$work/HISTORY"
+echo "$design_script" > "$work/DESIGN"
+[ -f "$st/HISTORY" ] && [ ! -f "$work/HISTORY" ] && cp "$st/HISTORY" "$work/HISTORY"
 # Inputs: those of the repository at that commit.
-for f in reference.json map.json factors.json calibration-design.py calibrate.py \
-         table4-runs-10-14-exchanged.csv; do
+for f in reference.json map.json factors.json "$design_script" table4-runs-10-14-exchanged.csv; do
   git -C "$repo" show "$commit:examples/paper/$f" > "$work/$f"
 done
 cd "$work"
 if [ ! -f design-calibration.csv ]; then
   ./icedrill design ccd --factors factors.json --alpha rotatable --center 6 -o design.csv > /dev/null
-  python3 calibration-design.py design.csv > design-calibration.csv
+  python3 "$design_script" design.csv > design-calibration.csv
 fi
 # The saved state: fingerprints, journal entries and the last checkpoint.
-if [ -d "$here/state" ] && [ ! -f out/campaign.json ]; then
-  cp "$here/state/campaign.json" out/
-  [ -d "$here/state/runs" ] && mkdir -p out/runs && cp "$here"/state/runs/*.json out/runs/
-  [ -f "$here/state/campaign.log" ] && cp "$here/state/campaign.log" campaign.log
-  [ -f "$here/state/progress-stamped.log" ] && cp "$here/state/progress-stamped.log" .
-  for x in "$here"/state/*.checkpoint.xz; do
+if [ -f "$st/campaign.json" ] && [ ! -f out/campaign.json ]; then
+  cp "$st/campaign.json" out/
+  [ -d "$st/runs" ] && mkdir -p out/runs && cp "$st"/runs/*.json out/runs/
+  [ -f "$st/campaign.log" ] && cp "$st/campaign.log" campaign.log
+  [ -f "$st/progress-stamped.log" ] && cp "$st/progress-stamped.log" .
+  for x in "$st"/*.checkpoint.xz; do
     [ -e "$x" ] && xz -dc "$x" > "out/$(basename "${x%.xz}")"
   done
 fi

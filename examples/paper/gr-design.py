@@ -1,0 +1,51 @@
+#!/usr/bin/env python3
+"""The reference CCD at the calibrated drill-contact modulus, as one campaign (docs/validation.md).
+
+The first reference campaign (calibration-design.py) found that eta cannot calibrate the bit
+(the model's bit is warmer than the paper's already at eta = 0) and that the real shear modulus
+of the drill-contact area correction can: G_r* ~ 64 MPa on the centre point's bit. Unlike eta,
+G_r enters the heat model non-linearly (the drill-contact radius scales as G_r^(-1/3)), so two
+lanes do not give the 30 runs at any G_r exactly. This design therefore runs every CCD row at
+three moduli that bracket G_r*, and the centre point at two more:
+
+  every CCD row  at G_r = 40, 64 and 100 MPa          (25 distinct rows x 3 = 75 lanes)
+  the centre     also at G_r = 50 and 80 MPa           (2 lanes: calibration curve, checks)
+
+gr-calibrate.py finds G_r* on the centre's five moduli and evaluates each CCD row at G_r* by
+quadratic interpolation in log G_r through its own three lanes; the centre's extra lanes
+measure that interpolation's error (leave-one-out). eta stays 0 (the paper's model).
+
+Usage: gr-design.py design.csv > design-calibration.csv
+"""
+import csv
+import sys
+
+GR_GRID = [4e7, 6.4e7, 1e8]
+GR_CENTRE_EXTRA = [5e7, 8e7]
+
+
+def main(path):
+    rows = list(csv.DictReader(open(path)))
+    if len(rows) != 30 or not all(k in rows[0] for k in ("Kp", "Cp", "Kg", "Cg")):
+        sys.exit(f"gr-design.py: {path} is not the 30-run Kp/Cp/Kg/Cg CCD; "
+                 "write it with 'icedrill design ccd --factors examples/paper/factors.json "
+                 "--alpha rotatable --center 6'")
+    fields = list(rows[0].keys()) + ["eta", "Gr"]
+    out = csv.DictWriter(sys.stdout, fieldnames=fields, lineterminator="\n")
+    out.writeheader()
+    order = 0
+    for gr in GR_GRID:
+        for r in rows:
+            order += 1
+            out.writerow({**r, "run_order": order, "eta": 0.0, "Gr": gr})
+    centre = next(r for r in rows if r["point_type"].startswith("center"))
+    for gr in GR_CENTRE_EXTRA:
+        order += 1
+        out.writerow({**centre, "run_order": order, "point_type": "calibration",
+                      "std_order": 0, "eta": 0.0, "Gr": gr})
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])
