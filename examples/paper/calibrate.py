@@ -91,11 +91,17 @@ def main(results, table4, out_dir):
             o[col] = "%.10g" % (t0 + (use / eta1) * (t1 - t0))
         o["eta"] = "%.10g" % use
         out_rows.append(o)
+    write_calibrated(out_dir, fields, out_rows, table4, report)
+
+
+def write_calibrated(out_dir, fields, out_rows, table4, report):
+    """Writes the 30 calibrated CCD rows to results-calibrated.csv, adds the RMSE and mean
+    difference against Table 4 (rows matched by their factor values) to the report and writes
+    it to calibration.json."""
     with open(os.path.join(out_dir, "results-calibrated.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, lineterminator="\n")
         w.writeheader()
         w.writerows(out_rows)
-    # Against Table 4.
     sim = {key(o): o for o in out_rows}
     paper = list(csv.DictReader(open(table4)))
     err = {"bit": [], "sample": []}
