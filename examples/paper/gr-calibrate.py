@@ -3,7 +3,8 @@
 (docs/validation.md, "The calibrated CCD").
 
 Input: the results.csv of `icedrill campaign` run on the design of gr-design.py (every CCD row
-at G_r = 40, 64 and 100 MPa; the centre also at 50 and 80 MPa; eta = 0 throughout).
+at G_r = 40, 64 and 100 MPa; the centre also at 50 and 80 MPa, and at the paper's 3 GPa with
+eta 0 and 0.5; eta = 0 elsewhere).
 
 1. The centre point's bit temperature at 80 s as a function of x = ln G_r: the quadratic
    through its three grid lanes. G_r* is where it crosses the paper's -123.02 C (bisection
@@ -84,7 +85,12 @@ def main(results, table4, out_dir):
     report = {"calibrated_by": "Gr", "gr_star": gr_star, "gr_grid": grid,
               "centre_bit_c_on_grid": centre_bits}
     # The interpolation's error at the centre's extra lanes.
-    extra = sorted((float(r["Gr"]), r) for r in rows if r["point_type"] == "calibration")
+    extra = sorted(((float(r["Gr"]), r) for r in rows if r["point_type"] == "calibration"),
+                   key=lambda e: (e[0], float(e[1]["eta"])))
+    report["centre_outside_grid"] = [
+        {"gr": g, "eta": float(r["eta"]), "bit_c": float(r[BIT]), "sample_c": float(r[SAMPLE])}
+        for g, r in extra if not grid[0] <= g <= grid[-1] or float(r["eta"]) != 0.0]
+    extra = [(g, r) for g, r in extra if grid[0] <= g <= grid[-1] and float(r["eta"]) == 0.0]
     checks = []
     for g, r in extra:
         entry = {"gr": g}

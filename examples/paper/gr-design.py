@@ -10,6 +10,8 @@ three moduli that bracket G_r*, and the centre point at two more:
 
   every CCD row  at G_r = 40, 64 and 100 MPa          (25 distinct rows x 3 = 75 lanes)
   the centre     also at G_r = 50 and 80 MPa           (2 lanes: calibration curve, checks)
+                 and at the paper's model, G_r = 3 GPa, eta 0 and 0.5 (2 lanes: the centre point
+                 of docs/validation.md, and eta's reach on the bit)
 
 gr-calibrate.py finds G_r* on the centre's five moduli and evaluates each CCD row at G_r* by
 quadratic interpolation in log G_r through its own three lanes; the centre's extra lanes
@@ -21,7 +23,7 @@ import csv
 import sys
 
 GR_GRID = [4e7, 6.4e7, 1e8]
-GR_CENTRE_EXTRA = [5e7, 8e7]
+GR_CENTRE_EXTRA = [(5e7, 0.0), (8e7, 0.0), (3e9, 0.0), (3e9, 0.5)]  # (Gr, eta)
 
 
 def main(path):
@@ -39,10 +41,10 @@ def main(path):
             order += 1
             out.writerow({**r, "run_order": order, "eta": 0.0, "Gr": gr})
     centre = next(r for r in rows if r["point_type"].startswith("center"))
-    for gr in GR_CENTRE_EXTRA:
+    for gr, eta in GR_CENTRE_EXTRA:
         order += 1
         out.writerow({**centre, "run_order": order, "point_type": "calibration",
-                      "std_order": 0, "eta": 0.0, "Gr": gr})
+                      "std_order": 0, "eta": eta, "Gr": gr})
 
 
 if __name__ == "__main__":
