@@ -6,7 +6,8 @@
 # Usage: examples/paper/campaign-state/resume.sh WORK_FOLDER [THREADS] [STATE]
 # STATE names the saved state in this folder: state (the first campaign, default) or state-gr
 # (the CCD at the calibrated drill-contact modulus, gr-design.py). STATE/DESIGN names the
-# design script (default calibration-design.py).
+# design script (default calibration-design.py), STATE/SCENARIO the scenario (a path under
+# examples/paper/, default reference.json; the convergence rows name convergence/<row>.json).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
@@ -15,6 +16,7 @@ threads=${2:-2}
 st="$here/${3:-state}"
 [ -d "$st" ] || { echo "resume.sh: no saved state $st" >&2; exit 2; }
 design_script=$(cat "$st/DESIGN" 2>/dev/null || echo calibration-design.py)
+scenario=$(cat "$st/SCENARIO" 2>/dev/null || echo reference.json)
 mkdir -p "$work/out"
 work=$(cd "$work" && pwd)
 if pgrep -f "icedrill campaign .* -o $work/out" > /dev/null; then
@@ -32,11 +34,13 @@ if [ ! -x "$work/icedrill" ]; then
 fi
 echo "$commit" > "$work/COMMIT"
 echo "$design_script" > "$work/DESIGN"
+echo "$scenario" > "$work/SCENARIO"
 [ -f "$st/HISTORY" ] && [ ! -f "$work/HISTORY" ] && cp "$st/HISTORY" "$work/HISTORY"
 # Inputs: those of the repository at that commit.
-for f in reference.json map.json factors.json "$design_script" table4-runs-10-14-exchanged.csv; do
+for f in map.json factors.json "$design_script" table4-runs-10-14-exchanged.csv; do
   git -C "$repo" show "$commit:examples/paper/$f" > "$work/$f"
 done
+git -C "$repo" show "$commit:examples/paper/$scenario" > "$work/scenario.json"
 cd "$work"
 if [ ! -f design-calibration.csv ]; then
   ./icedrill design ccd --factors factors.json --alpha rotatable --center 6 -o design.csv > /dev/null
@@ -55,10 +59,10 @@ fi
 rm -f out/*.h5.tmp.*
 # OpenMP waits by spinning (the default): about 25 % faster than OMP_WAIT_POLICY=passive on
 # the idle 2-core machine. Beside other heavy work, pause it (kill -STOP / -CONT) instead.
-cmd=(./icedrill campaign -d design-calibration.csv -s reference.json -m map.json -o "$work/out"
+cmd=(./icedrill campaign -d design-calibration.csv -s scenario.json -m map.json -o "$work/out"
      --threads "$threads" --resume)
 if [ -n "${RESUME_DRY:-}" ]; then echo "prepared $work; would run: ${cmd[*]}"; exit 0; fi
-nohup ./icedrill campaign -d design-calibration.csv -s reference.json -m map.json -o "$work/out" \
+nohup ./icedrill campaign -d design-calibration.csv -s scenario.json -m map.json -o "$work/out" \
   --threads "$threads" --resume >> campaign.log 2>&1 &
 pid=$!
 sleep 2

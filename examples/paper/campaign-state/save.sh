@@ -11,7 +11,7 @@ st="$here/${2:-state}"
 tmp=$(mktemp -d "$here/.save.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 cp "$work/COMMIT" "$work/out/campaign.json" "$tmp/"
-cp "$work/HISTORY" "$work/DESIGN" "$tmp/" 2>/dev/null || true
+for f in HISTORY DESIGN SCENARIO; do cp "$work/$f" "$tmp/" 2>/dev/null || true; done
 cp "$work/campaign.log" "$tmp/campaign.log" 2>/dev/null || true
 # Checkpoint lines with the UTC time they appeared (wall-time accounting across sessions).
 cp "$work/progress-stamped.log" "$tmp/" 2>/dev/null || true
