@@ -41,6 +41,7 @@ struct DiagnoseArgs {
   bool plain_whiteness = false;
   bool split_groups = false;
   bool noise_only_rmse_check = false;
+  bool local_change_check = false;
   bool linear_timing = false;
   int member_replays = 2;
   double step_scale = 1.0;
@@ -279,6 +280,7 @@ void run_diagnose(const DiagnoseArgs& a) {
   options.whiteness_after_ar = !a.plain_whiteness;
   options.name_whole_group = !a.split_groups;
   options.bed_floor_check = !a.noise_only_rmse_check;
+  options.local_change_check = a.local_change_check;
   std::vector<Simulator*> members;
   for (const auto& m : member_sims) members.push_back(m.get());
   const Attribution att = attribute(rec, sim, candidates, options, members);
@@ -303,6 +305,7 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"whiteness_after_ar", !a.plain_whiteness},
                            {"name_whole_group", !a.split_groups},
                            {"bed_floor_check", !a.noise_only_rmse_check},
+                           {"local_change_check", a.local_change_check},
                            {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
@@ -357,6 +360,10 @@ void setup_diagnose_command(CLI::App& root) {
                 "with --realisations: hold the refit's RMSE to 1.5 x the noise sd alone, not to "
                 "1.5 x the larger of it and the bed floor (what a recording from another "
                 "member's bed leaves; the check before session 18; docs/diagnose.md)");
+  cmd->add_flag("--local-change-check", args->local_change_check,
+                "with --realisations: answer 'unexplained' instead of 'no significant missing "
+                "physics' when the residual changes faster than any bed's does (a short pulse; "
+                "off by default, docs/diagnose.md 'A change no bed makes')");
   cmd->add_flag("--no-bed-null", args->no_bed_null,
                 "with --realisations: name the winner on delta BIC > 10 alone, without checking "
                 "it against what each bed alone gives it (the bed null; docs/diagnose.md)");

@@ -6,6 +6,8 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <sstream>
+#include <tuple>
 #include <utility>
 
 #include <gsl/gsl_errno.h>
@@ -889,6 +891,107 @@ std::map<std::string, double> bed_floor_rmse(const Objective& obj, const Predict
   return floor;
 }
 
+// The local-change check (AttributionOptions::local_change_check; docs/diagnose.md, "A change
+// no bed makes"). Per sensor, the residual of `prediction` moved to the ensemble mean — and,
+// when the recording's fitted delay `delay_s` lies beyond every member's (`member_delays_s`),
+// delayed by it, since the members' deviations, which keep their delays, then do not cover
+// its timing — and, for each member, its deviation from the mean of the others (as for the
+// bed floor). For each width w, the largest |mean of the next w samples − mean of the
+// previous w| over the recording (members alike). The limit is factor × the members' largest
+// plus z × the statistic's sd under the noise: its root mean square over positions on the
+// residual with the fitted realisation term (`baseline`'s) removed, from the smallest 90 % of
+// the squares (so that the few positions of a fast change do not count) and corrected for the
+// trimming as for Gaussian values. That residual keeps the thermocouple's autocorrelation and
+// quantisation as they are, and of the bed only what the members do not span.
+// Empty without an ensemble of at least three members.
+std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
+                                                    const Prediction& prediction,
+                                                    const FitStats& baseline,
+                                                    const std::vector<double>& member_delays_s,
+                                                    const AttributionOptions& opt) {
+  const double delay_s = baseline.timing_shift_s;
+  std::vector<Attribution::LocalChange> out;
+  const std::size_t m = obj.full_deviations.size();
+  if (m < 3) return out;
+  const double md = static_cast<double>(m);
+  const double member_scale = md / (md - 1.0) / std::sqrt((1.0 + 1.0 / md) / (md - 1.0));
+  double member_reach = 0.0;
+  for (double d : member_delays_s) member_reach = std::max(member_reach, std::abs(d));
+  const bool take_delay = std::abs(delay_s) > member_reach;
+  const Recording& rec = *obj.rec;
+  const std::size_t n = rec.time_s.size();
+  // (largest |change|, index where the later stretch starts, signed change, trimmed rms:
+  // the smallest 90 % of the squared changes, / E[Z² | Z² below its 90 % point] = 0.6232).
+  auto largest_change = [n](const std::vector<double>& x, std::size_t w) {
+    std::vector<double> c(n + 1, 0.0);
+    for (std::size_t i = 0; i < n; ++i) c[i + 1] = c[i] + x[i];
+    double best = -1.0, signed_best = 0.0;
+    std::size_t at = w;
+    std::vector<double> sq;
+    for (std::size_t t = w; t + w <= n; ++t) {
+      const double d = ((c[t + w] - c[t]) - (c[t] - c[t - w])) / static_cast<double>(w);
+      sq.push_back(d * d);
+      if (std::abs(d) > best) {
+        best = std::abs(d);
+        signed_best = d;
+        at = t;
+      }
+    }
+    double rms = 0.0;
+    if (!sq.empty()) {
+      std::sort(sq.begin(), sq.end());
+      const std::size_t keep = std::max<std::size_t>(1, (9 * sq.size()) / 10);
+      double sum = 0.0;
+      for (std::size_t i = 0; i < keep; ++i) sum += sq[i];
+      rms = std::sqrt(sum / static_cast<double>(keep) / 0.6232);
+    }
+    return std::make_tuple(best, at, signed_best, rms);
+  };
+  for (const auto& sensor : rec.sensors) {
+    const auto& p = prediction.at(sensor.name);
+    std::vector<double> q = Objective::moved(p, obj.shift.at(sensor.name));
+    if (take_delay) q = delayed_on(q, rec.time_s, delay_s);
+    std::vector<double> e(n), adjusted(n);
+    const auto real = baseline.realisation_c.find(sensor.name);
+    for (std::size_t i = 0; i < n; ++i) {
+      e[i] = sensor.values_c[i] - q[i];
+      adjusted[i] = real != baseline.realisation_c.end() && real->second.size() == n
+                        ? sensor.values_c[i] - p[i] - real->second[i]
+                        : e[i];
+    }
+    Attribution::LocalChange best;
+    double best_ratio = -1.0;
+    for (const int wi : opt.local_change_widths) {
+      const auto w = static_cast<std::size_t>(std::max(wi, 1));
+      if (2 * w > n) continue;
+      const auto found = largest_change(e, w);
+      const double d = std::get<0>(found), signed_d = std::get<2>(found);
+      const std::size_t at = std::get<1>(found);
+      const double sd = std::get<3>(largest_change(adjusted, w));
+      double bed_max = 0.0;
+      for (std::size_t k = 0; k < m; ++k) {
+        std::vector<double> dev = obj.full_deviations[k].at(sensor.name);
+        for (double& v : dev) v *= member_scale;
+        bed_max = std::max(bed_max, std::get<0>(largest_change(dev, w)));
+      }
+      const double limit = opt.local_change_factor * bed_max + opt.local_change_noise_z * sd;
+      const double ratio = limit > 0.0 ? d / limit : 0.0;
+      if (ratio > best_ratio) {
+        best_ratio = ratio;
+        best.sensor = sensor.name;
+        best.time_s = rec.time_s[at];
+        best.width_s = rec.time_s[w] - rec.time_s[0];
+        best.change_c = signed_d;
+        best.bed_max_c = bed_max;
+        best.limit_c = limit;
+        best.beyond = d > limit;
+      }
+    }
+    if (best_ratio >= 0.0) out.push_back(best);
+  }
+  return out;
+}
+
 // `members`: the bed realisations' simulators (empty: the baseline's move for the candidate).
 CandidateFit fit_candidate(const Recording& rec, Simulator& sim, const Candidate& cand,
                            const Objective& obj, const AttributionOptions& opt,
@@ -1418,6 +1521,8 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
       for (const auto& w : sl.windows) peak_before = std::max(peak_before, std::abs(w.peak_c));
     }
   }
+  out.local_changes =
+      local_changes(obj, out.baseline_prediction, out.baseline, out.realisation_delays_s, options);
   // The bed null: what the closest candidate gains on recordings that differ from the
   // simulation by their bed alone. Only worth it when the candidate clears the plain limit.
   if (options.bed_null && others.size() >= 2 && best->delta_bic >= options.delta_bic_min) {
@@ -1448,11 +1553,23 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
     // too (the first location's detrended noise estimate is the sensitive one, and would turn
     // a long noise excursion of persistent noise into an "unexplained" false alarm).
     out.before = before_refined;
+    const auto beyond = std::find_if(out.local_changes.begin(), out.local_changes.end(),
+                                     [](const auto& lc) { return lc.beyond; });
     if (before_refined.significant()) {
       out.verdict = "unexplained";
       out.reason = "significant mismatch windows, but no candidate lowers BIC by more than " +
                    limit + " (best: " + best->name + ", ΔBIC " + std::to_string(best->delta_bic) +
                    ")";
+    } else if (options.local_change_check && beyond != out.local_changes.end()) {
+      out.verdict = "unexplained";
+      std::ostringstream r;
+      r << "no located window and no candidate lowers BIC by more than " << limit
+        << ", but the " << beyond->sensor << " residual changes by " << beyond->change_c
+        << " K between the " << beyond->width_s << " s before and after t = " << beyond->time_s
+        << " s, faster than any bed: limit " << beyond->limit_c << " K ("
+        << options.local_change_factor << " x the members' largest, " << beyond->bed_max_c
+        << " K, + " << options.local_change_noise_z << " noise sd)";
+      out.reason = r.str();
     } else {
       out.verdict = "no_significant_missing_physics";
       out.reason = "no significant mismatch window and no candidate lowers BIC by more than " +
@@ -1646,6 +1763,16 @@ core::Json Attribution::to_json(const Recording& recording) const {
   j["bed_null"] = {{"candidate", bed_null_delta_bic.empty() ? std::string() : closest},
                    {"delta_bic", bed_null_delta_bic},
                    {"threshold", bed_null_threshold}};
+  core::Json lcs = core::Json::array();
+  for (const auto& lc : local_changes)
+    lcs.push_back({{"sensor", lc.sensor},
+                   {"time_s", lc.time_s},
+                   {"width_s", lc.width_s},
+                   {"change_c", lc.change_c},
+                   {"bed_max_c", lc.bed_max_c},
+                   {"limit_c", lc.limit_c},
+                   {"beyond", lc.beyond}});
+  j["local_change"] = lcs;
   auto stats_json = [](const FitStats& s) {
     return core::Json{{"minus2loglik", s.minus2loglik},
                       {"bic", s.bic},

@@ -151,6 +151,11 @@ DiagnosisReport make_report(const Recording& recording, const Attribution& a) {
         md << (k ? ", " : " ") << num(a.bed_null_delta_bic[k], 3);
       md << "; the recording's must exceed the largest, " << num(a.bed_null_threshold, 3) << ".";
     }
+    for (const auto& lc : a.local_changes)
+      md << " Fastest change of the " << lc.sensor << " residual: " << num(lc.change_c, 3)
+         << " K across t = " << num(lc.time_s, 3) << " s (" << num(lc.width_s, 3)
+         << " s each side); a bed's limit " << num(lc.limit_c, 3) << " K"
+         << (lc.beyond ? " (beyond it)." : ".");
     md << "\n\n";
   }
   md << "## Located mismatch (baseline)\n\n";

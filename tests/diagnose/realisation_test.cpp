@@ -533,5 +533,56 @@ TEST(BedRealisation, TheRefitIsJudgedAgainstTheBedFloor) {
   EXPECT_GT(1.5 * f.rmse_bed_floor_c.at("bit"), f.stats.rmse_adjusted_c.at("bit"));
 }
 
+// A change no bed makes (docs/diagnose.md, session 19): a short heat pulse at the bit of a rig
+// bed like the members (swinging like them), `pulse_w` W for 3 s at 40 s.
+Recording pulse_on_a_member_like_bed(double pulse_w) {
+  LumpedTruthExtras x;
+  x.ripple = -0.12;
+  x.ripple_period_s = 250.0;
+  x.pulse_w = pulse_w;
+  x.pulse_length_s = 3.0;
+  return make_recording(LumpedSimulator(bed(1.0), 0.01, 0.5, 120.0, x).run({}), 44);
+}
+
+TEST(BedRealisation, AChangeNoBedMakesIsUnexplainedWithTheLocalChangeCheck) {
+  // 24.0 W for 3 s warms the bit within a few seconds. No candidate shapes a pulse, and the
+  // noise model read from the residual takes it as persistence, so nothing is located: the
+  // plain rule says "no significant missing physics". With the check, the recording's change
+  // across the pulse exceeds 1.5 × the largest that any member's deviation makes over the same
+  // width plus 4 × the statistic's rms on the residual less the realisation term.
+  const Recording rec = pulse_on_a_member_like_bed(24.0);
+  LumpedSimulator sim;
+  const Attribution without =
+      attribute(rec, sim, default_candidate_library(), swing_options(), swinging_members());
+  EXPECT_EQ(without.verdict, "no_significant_missing_physics") << without.reason;
+  AttributionOptions check = swing_options();
+  check.local_change_check = true;
+  const Attribution with =
+      attribute(rec, sim, default_candidate_library(), check, swinging_members());
+  EXPECT_EQ(with.verdict, "unexplained") << with.reason;
+  EXPECT_NE(with.reason.find("faster than any bed"), std::string::npos) << with.reason;
+  ASSERT_EQ(with.local_changes.size(), 2u);
+  const auto& bit = with.local_changes.front().sensor == "bit" ? with.local_changes.front()
+                                                               : with.local_changes.back();
+  ASSERT_EQ(bit.sensor, "bit");
+  EXPECT_TRUE(bit.beyond);
+  EXPECT_GT(bit.change_c, 0.0);  // the pulse warms
+  EXPECT_GT(bit.time_s, 39.0);   // across the pulse (40–43 s)
+  EXPECT_LT(bit.time_s, 45.0);
+  EXPECT_GT(bit.change_c, bit.limit_c);
+  EXPECT_GT(bit.limit_c, check.local_change_factor * bit.bed_max_c);
+  ASSERT_EQ(with.to_json(rec)["local_change"].size(), 2u);
+  // The statistics are the same whether the check decides or not.
+  ASSERT_EQ(without.local_changes.size(), 2u);
+  EXPECT_DOUBLE_EQ(without.local_changes.front().change_c, with.local_changes.front().change_c);
+  // The same bed without the pulse (ABedLikeTheMembersIsNoFalseAlarmUnderTheBedNull's rig bed)
+  // stays "no significant missing physics" with the check on: no change beyond its limit.
+  const Recording null_rec = pulse_on_a_member_like_bed(0.0);
+  const Attribution null_with =
+      attribute(null_rec, sim, default_candidate_library(), check, swinging_members());
+  EXPECT_EQ(null_with.verdict, "no_significant_missing_physics") << null_with.reason;
+  for (const auto& lc : null_with.local_changes) EXPECT_FALSE(lc.beyond) << lc.sensor;
+}
+
 }  // namespace
 }  // namespace icedrill::diagnose

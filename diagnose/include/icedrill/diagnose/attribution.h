@@ -63,6 +63,21 @@ struct AttributionOptions {
   // rig's bed, noise drawn from the fitted model; docs/diagnose.md, "The bed floor", session
   // 18). false: the noise sd alone, as before.
   bool bed_floor_check = true;
+  // With a bed-realisation ensemble, when no candidate is supported over the bed null and no
+  // window is located: answer "unexplained" if the recording's residual changes faster than
+  // any bed does — its largest change of mean between two adjacent stretches of w samples
+  // (w in local_change_widths) above local_change_factor × the largest any member's deviation
+  // from the others' mean makes, plus local_change_noise_z × that statistic's (trimmed) rms
+  // on the residual with the realisation term removed (docs/diagnose.md, "A change no bed
+  // makes", session 19). A short heat pulse is such a change; the noise model fitted to a
+  // residual that holds it can read it as persistence instead. Off by default: on the
+  // concealed benchmark's version 14 the 3.4 mK pulse reaches 0.77 of this limit and the
+  // nulls' noise-dominated element_6 up to 0.87 (development, not adopted). The statistics
+  // are computed and reported either way.
+  bool local_change_check = false;
+  std::vector<int> local_change_widths = {5, 10, 20};
+  double local_change_factor = 1.5;
+  double local_change_noise_z = 4.0;
   // After refinement, whiten with the AR(1)+white thermocouple model (Kalman filter, exact
   // ML) rather than the AR(p) fit: see noise_model.h.
   bool state_space_noise = true;
@@ -190,6 +205,19 @@ struct Attribution {
   // and the largest of them (empty and 0 when it was not run).
   std::vector<double> bed_null_delta_bic;
   double bed_null_threshold = 0.0;
+  // The local-change check (AttributionOptions::local_change_check), per sensor: the
+  // recording's largest change of mean between adjacent stretches against its limit, at the
+  // width where their ratio is largest (empty when it was not computed).
+  struct LocalChange {
+    std::string sensor;
+    double time_s = 0.0;      // where the two stretches meet
+    double width_s = 0.0;     // each stretch's length
+    double change_c = 0.0;    // recording: later stretch's mean minus the earlier's
+    double bed_max_c = 0.0;   // the largest |change| at that width over the members
+    double limit_c = 0.0;     // factor × bed_max + z × noise sd of the statistic
+    bool beyond = false;      // |change| > limit
+  };
+  std::vector<LocalChange> local_changes;
 
   const CandidateFit* best() const { return ranked.empty() ? nullptr : &ranked.front(); }
   core::Json to_json(const Recording& recording) const;
