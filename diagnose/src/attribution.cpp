@@ -1563,9 +1563,9 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
     } else if (options.local_change_check && beyond != out.local_changes.end()) {
       out.verdict = "unexplained";
       std::ostringstream r;
-      r << "no located window and no candidate lowers BIC by more than " << limit
-        << ", but the " << beyond->sensor << " residual changes by " << beyond->change_c
-        << " K between the " << beyond->width_s << " s before and after t = " << beyond->time_s
+      r << "no located window and no candidate lowers BIC by more than " << limit << ", but the "
+        << beyond->sensor << " residual changes by " << beyond->change_c << " K between the "
+        << beyond->width_s << " s before and after t = " << beyond->time_s
         << " s, faster than any bed: limit " << beyond->limit_c << " K ("
         << options.local_change_factor << " x the members' largest, " << beyond->bed_max_c
         << " K, + " << options.local_change_noise_z << " noise sd)";

@@ -210,12 +210,12 @@ struct Attribution {
   // width where their ratio is largest (empty when it was not computed).
   struct LocalChange {
     std::string sensor;
-    double time_s = 0.0;      // where the two stretches meet
-    double width_s = 0.0;     // each stretch's length
-    double change_c = 0.0;    // recording: later stretch's mean minus the earlier's
-    double bed_max_c = 0.0;   // the largest |change| at that width over the members
-    double limit_c = 0.0;     // factor × bed_max + z × noise sd of the statistic
-    bool beyond = false;      // |change| > limit
+    double time_s = 0.0;     // where the two stretches meet
+    double width_s = 0.0;    // each stretch's length
+    double change_c = 0.0;   // recording: later stretch's mean minus the earlier's
+    double bed_max_c = 0.0;  // the largest |change| at that width over the members
+    double limit_c = 0.0;    // factor × bed_max + z × noise sd of the statistic
+    bool beyond = false;     // |change| > limit
   };
   std::vector<LocalChange> local_changes;
 
