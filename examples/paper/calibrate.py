@@ -34,12 +34,40 @@ def key(row):
     return tuple(round(float(row[f]), 9) for f in FACTORS)
 
 
-def main(results, table4, out_dir):
+def read_ccd(path, script):
+    """The 30-run CCD of `icedrill design ccd` (a design script's input), or a clear exit."""
+    if not os.path.isfile(path):
+        sys.exit(f"{script}: {path} not found; write it with 'icedrill design ccd --factors "
+                 "examples/paper/factors.json --alpha rotatable --center 6 -o design.csv'")
+    rows = list(csv.DictReader(open(path)))
+    if len(rows) != 30 or not all(k in rows[0] for k in FACTORS):
+        sys.exit(f"{script}: {path} is not the 30-run Kp/Cp/Kg/Cg CCD; write it with 'icedrill "
+                 "design ccd --factors examples/paper/factors.json --alpha rotatable --center 6'")
+    return rows
+
+
+def design_writer(rows):
+    """A CSV writer on stdout for the design's columns plus eta and Gr, header written."""
+    out = csv.DictWriter(sys.stdout, fieldnames=list(rows[0].keys()) + ["eta", "Gr"],
+                         lineterminator="\n")
+    out.writeheader()
+    return out
+
+
+def read_results(results, script, design_script):
+    """A campaign's results.csv with the columns the calibration needs, or a clear exit."""
+    if not os.path.isfile(results):
+        sys.exit(f"{script}: {results} not found: give the campaign's results.csv")
     rows = list(csv.DictReader(open(results)))
     for col in FACTORS + ("eta", "Gr", "point_type", BIT, SAMPLE):
-        if col not in rows[0]:
-            sys.exit(f"calibrate.py: {results} has no column {col}; run the campaign on the design "
-                     "of calibration-design.py with examples/paper/map.json")
+        if not rows or col not in rows[0]:
+            sys.exit(f"{script}: {results} has no column {col}; run the campaign on the design "
+                     f"of {design_script} with examples/paper/map.json")
+    return rows
+
+
+def main(results, table4, out_dir):
+    rows = read_results(results, "calibrate.py", "calibration-design.py")
     gr0 = max(float(r["Gr"]) for r in rows)
     ccd = [r for r in rows if r["point_type"] != "calibration" and float(r["Gr"]) == gr0]
     etas = sorted({float(r["eta"]) for r in ccd})

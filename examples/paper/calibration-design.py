@@ -19,8 +19,11 @@ from the bit into the cold soil) so that calibrate.py can report the Gr that mat
 
 Usage: calibration-design.py design.csv > design-calibration.csv
 """
-import csv
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from calibrate import design_writer, read_ccd  # noqa: E402
 
 ETA1 = 0.5
 GR_DEFAULT = 3e9
@@ -28,14 +31,8 @@ GR_CENTRE = [1e9, 3e8, 1e8, 4e7]
 
 
 def main(path):
-    rows = list(csv.DictReader(open(path)))
-    if len(rows) != 30 or not all(k in rows[0] for k in ("Kp", "Cp", "Kg", "Cg")):
-        sys.exit(f"calibration-design.py: {path} is not the 30-run Kp/Cp/Kg/Cg CCD; "
-                 "write it with 'icedrill design ccd --factors examples/paper/factors.json "
-                 "--alpha rotatable --center 6'")
-    fields = list(rows[0].keys()) + ["eta", "Gr"]
-    out = csv.DictWriter(sys.stdout, fieldnames=fields, lineterminator="\n")
-    out.writeheader()
+    rows = read_ccd(path, "calibration-design.py")
+    out = design_writer(rows)
     order = 0
     for eta in (0.0, ETA1):
         for r in rows:

@@ -20,13 +20,12 @@ eta 0 and 0.5; eta = 0 elsewhere).
 
 Usage: gr-calibrate.py results.csv table4-runs-10-14-exchanged.csv out-dir
 """
-import csv
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from calibrate import BIT, FACTORS, PAPER_BIT, SAMPLE, key, write_calibrated  # noqa: E402
+from calibrate import BIT, PAPER_BIT, SAMPLE, key, read_results, write_calibrated  # noqa: E402
 
 
 def quadratic(points):
@@ -56,11 +55,7 @@ def crossing(f, lo, hi, target):
 
 
 def main(results, table4, out_dir):
-    rows = list(csv.DictReader(open(results)))
-    for col in FACTORS + ("eta", "Gr", "point_type", BIT, SAMPLE):
-        if col not in rows[0]:
-            sys.exit(f"gr-calibrate.py: {results} has no column {col}; run the campaign on the "
-                     "design of gr-design.py with examples/paper/map.json")
+    rows = read_results(results, "gr-calibrate.py", "gr-design.py")
     ccd = [r for r in rows if r["point_type"] != "calibration"]
     grid = sorted({float(r["Gr"]) for r in ccd})
     if len(grid) != 3:

@@ -19,22 +19,19 @@ measure that interpolation's error (leave-one-out). eta stays 0 (the paper's mod
 
 Usage: gr-design.py design.csv > design-calibration.csv
 """
-import csv
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from calibrate import design_writer, read_ccd  # noqa: E402
 
 GR_GRID = [4e7, 6.4e7, 1e8]
 GR_CENTRE_EXTRA = [(5e7, 0.0), (8e7, 0.0), (3e9, 0.0), (3e9, 0.5)]  # (Gr, eta)
 
 
 def main(path):
-    rows = list(csv.DictReader(open(path)))
-    if len(rows) != 30 or not all(k in rows[0] for k in ("Kp", "Cp", "Kg", "Cg")):
-        sys.exit(f"gr-design.py: {path} is not the 30-run Kp/Cp/Kg/Cg CCD; "
-                 "write it with 'icedrill design ccd --factors examples/paper/factors.json "
-                 "--alpha rotatable --center 6'")
-    fields = list(rows[0].keys()) + ["eta", "Gr"]
-    out = csv.DictWriter(sys.stdout, fieldnames=fields, lineterminator="\n")
-    out.writeheader()
+    rows = read_ccd(path, "gr-design.py")
+    out = design_writer(rows)
     order = 0
     for gr in GR_GRID:
         for r in rows:

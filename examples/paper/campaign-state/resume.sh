@@ -37,7 +37,7 @@ echo "$design_script" > "$work/DESIGN"
 echo "$scenario" > "$work/SCENARIO"
 [ -f "$st/HISTORY" ] && [ ! -f "$work/HISTORY" ] && cp "$st/HISTORY" "$work/HISTORY"
 # Inputs: those of the repository at that commit.
-for f in map.json factors.json "$design_script" table4-runs-10-14-exchanged.csv; do
+for f in map.json factors.json calibrate.py "$design_script" table4-runs-10-14-exchanged.csv; do
   git -C "$repo" show "$commit:examples/paper/$f" > "$work/$f"
 done
 git -C "$repo" show "$commit:examples/paper/$scenario" > "$work/scenario.json"
