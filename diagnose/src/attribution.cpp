@@ -7,7 +7,6 @@
 #include <memory>
 #include <numeric>
 #include <sstream>
-#include <tuple>
 #include <utility>
 
 #include <gsl/gsl_errno.h>
@@ -920,32 +919,30 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
   const bool take_delay = std::abs(delay_s) > member_reach;
   const Recording& rec = *obj.rec;
   const std::size_t n = rec.time_s.size();
-  // (largest |change|, index where the later stretch starts, signed change, trimmed rms:
-  // the smallest 90 % of the squared changes, / E[Z² | Z² below its 90 % point] = 0.6232).
-  auto largest_change = [n](const std::vector<double>& x, std::size_t w) {
-    std::vector<double> c(n + 1, 0.0);
+  // The change of mean across each position t: mean(x[t, t + w)) − mean(x[t − w, t)), for
+  // t = w … n − w (entry t − w).
+  auto changes = [n](const std::vector<double>& x, std::size_t w) {
+    std::vector<double> c(n + 1, 0.0), d;
     for (std::size_t i = 0; i < n; ++i) c[i + 1] = c[i] + x[i];
-    double best = -1.0, signed_best = 0.0;
-    std::size_t at = w;
+    for (std::size_t t = w; t + w <= n; ++t)
+      d.push_back(((c[t + w] - c[t]) - (c[t] - c[t - w])) / static_cast<double>(w));
+    return d;
+  };
+  auto largest = [](const std::vector<double>& d) {
+    return static_cast<std::size_t>(
+        std::max_element(d.begin(), d.end(),
+                         [](double a, double b) { return std::abs(a) < std::abs(b); }) -
+        d.begin());
+  };
+  // Root mean square of the smallest 90 % of the squares, / E[Z² | Z² below its 90 % point]
+  // = 0.6232.
+  auto trimmed_rms = [](const std::vector<double>& d) {
     std::vector<double> sq;
-    for (std::size_t t = w; t + w <= n; ++t) {
-      const double d = ((c[t + w] - c[t]) - (c[t] - c[t - w])) / static_cast<double>(w);
-      sq.push_back(d * d);
-      if (std::abs(d) > best) {
-        best = std::abs(d);
-        signed_best = d;
-        at = t;
-      }
-    }
-    double rms = 0.0;
-    if (!sq.empty()) {
-      std::sort(sq.begin(), sq.end());
-      const std::size_t keep = std::max<std::size_t>(1, (9 * sq.size()) / 10);
-      double sum = 0.0;
-      for (std::size_t i = 0; i < keep; ++i) sum += sq[i];
-      rms = std::sqrt(sum / static_cast<double>(keep) / 0.6232);
-    }
-    return std::make_tuple(best, at, signed_best, rms);
+    for (double v : d) sq.push_back(v * v);
+    std::sort(sq.begin(), sq.end());
+    const std::size_t keep = std::max<std::size_t>(1, (9 * sq.size()) / 10);
+    return std::sqrt(std::accumulate(sq.begin(), sq.begin() + long(keep), 0.0) /
+                     static_cast<double>(keep) / 0.6232);
   };
   for (const auto& sensor : rec.sensors) {
     const auto& p = prediction.at(sensor.name);
@@ -959,32 +956,35 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
                         ? sensor.values_c[i] - p[i] - real->second[i]
                         : e[i];
     }
+    std::vector<std::vector<double>> devs;
+    for (const auto& member : obj.full_deviations) {
+      devs.push_back(member.at(sensor.name));
+      for (double& v : devs.back()) v *= member_scale;
+    }
     Attribution::LocalChange best;
     double best_ratio = -1.0;
     for (const int wi : opt.local_change_widths) {
       const auto w = static_cast<std::size_t>(std::max(wi, 1));
       if (2 * w > n) continue;
-      const auto found = largest_change(e, w);
-      const double d = std::get<0>(found), signed_d = std::get<2>(found);
-      const std::size_t at = std::get<1>(found);
-      const double sd = std::get<3>(largest_change(adjusted, w));
+      const std::vector<double> d = changes(e, w);
+      const std::size_t at = largest(d);
       double bed_max = 0.0;
-      for (std::size_t k = 0; k < m; ++k) {
-        std::vector<double> dev = obj.full_deviations[k].at(sensor.name);
-        for (double& v : dev) v *= member_scale;
-        bed_max = std::max(bed_max, std::get<0>(largest_change(dev, w)));
+      for (const auto& dev : devs) {
+        const std::vector<double> dk = changes(dev, w);
+        bed_max = std::max(bed_max, std::abs(dk[largest(dk)]));
       }
-      const double limit = opt.local_change_factor * bed_max + opt.local_change_noise_z * sd;
-      const double ratio = limit > 0.0 ? d / limit : 0.0;
+      const double limit = opt.local_change_factor * bed_max +
+                           opt.local_change_noise_z * trimmed_rms(changes(adjusted, w));
+      const double ratio = limit > 0.0 ? std::abs(d[at]) / limit : 0.0;
       if (ratio > best_ratio) {
         best_ratio = ratio;
         best.sensor = sensor.name;
-        best.time_s = rec.time_s[at];
+        best.time_s = rec.time_s[at + w];
         best.width_s = rec.time_s[w] - rec.time_s[0];
-        best.change_c = signed_d;
+        best.change_c = d[at];
         best.bed_max_c = bed_max;
         best.limit_c = limit;
-        best.beyond = d > limit;
+        best.beyond = std::abs(d[at]) > limit;
       }
     }
     if (best_ratio >= 0.0) out.push_back(best);

@@ -7,7 +7,11 @@ Four lanes of one mechanical run.
 Usage: centre-design.py design.csv > design-calibration.csv
 """
 import csv
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from calibrate import design_writer  # noqa: E402
 
 GR = [4e7, 6.4e7, 1e8, 3e9]
 
@@ -18,9 +22,7 @@ def main(path):
     if centre is None:
         sys.exit(f"centre-design.py: {path} has no centre point; write it with 'icedrill design "
                  "ccd --factors examples/paper/factors.json --alpha rotatable --center 6'")
-    out = csv.DictWriter(sys.stdout, fieldnames=list(rows[0].keys()) + ["eta", "Gr"],
-                         lineterminator="\n")
-    out.writeheader()
+    out = design_writer(rows)
     for order, gr in enumerate(GR, start=1):
         out.writerow({**centre, "run_order": order, "eta": 0.0, "Gr": gr})
 
