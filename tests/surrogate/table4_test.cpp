@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <tuple>
 
@@ -168,6 +169,63 @@ TEST(ReferenceCampaign, CurvatureOfTheLanesIsANoteNotABadRun) {
     EXPECT_TRUE(flags.empty()) << w.response << ": " << flags.front().message;
     EXPECT_EQ(flagged_runs(notes), w.runs) << w.response;
     for (const auto& n : notes) EXPECT_EQ(n.kind, "lack_of_fit");
+  }
+}
+
+// The calibrated CCD (examples/paper/results-gr/; docs/validation.md, "The calibrated CCD"):
+// every CCD run at G_r* = 63.1 MPa. The RMSE against Table 4 (runs 10 and 14 exchanged) is
+// recomputed here apart from gr-calibrate.py, each paper run matched to the simulated row
+// with its factor values, and must equal the page's two decimals; the main effects' signs
+// are the page's (6 of 7 as the paper's: the soil conductivity warms the sample here); the
+// run checks flag nothing.
+TEST(CalibratedCampaign, RmseAgainstTable4AndMainEffectSignsAsDocumented) {
+  const auto sim =
+      core::read_csv(testing::source_path("examples/paper/results-gr/results-calibrated.csv"));
+  const auto paper =
+      core::read_csv(testing::source_path("examples/paper/table4-runs-10-14-exchanged.csv"));
+  const std::vector<std::string> factors{"Kp", "Cp", "Kg", "Cg"};
+  auto same_setting = [&](std::size_t ps, std::size_t ss) {
+    for (const auto& f : factors) {
+      const double a = paper.number(ps, paper.column(f)), b = sim.number(ss, sim.column(f));
+      if (std::abs(a - b) > 1e-9 * std::max(1.0, std::abs(a))) return false;
+    }
+    return true;
+  };
+  ASSERT_EQ(paper.rows.size(), 30u);
+  ASSERT_EQ(sim.rows.size(), 30u);
+  double sq_bit = 0.0, sq_sample = 0.0;
+  for (std::size_t p = 0; p < paper.rows.size(); ++p) {
+    std::size_t s = 0;
+    while (s < sim.rows.size() && !same_setting(p, s)) ++s;
+    ASSERT_LT(s, sim.rows.size()) << "paper run " << paper.rows[p][0] << " has no simulated row";
+    const double db = sim.number(s, sim.column("bit_c@80s")) - paper.number(p, paper.column("bit"));
+    const double ds =
+        sim.number(s, sim.column("sample_c@80s")) - paper.number(p, paper.column("sample"));
+    sq_bit += db * db;
+    sq_sample += ds * ds;
+  }
+  EXPECT_NEAR(std::sqrt(sq_bit / 30.0), 20.37, 0.005);
+  EXPECT_NEAR(std::sqrt(sq_sample / 30.0), 25.20, 0.005);
+
+  struct Want {
+    std::string response;
+    std::vector<std::pair<std::string, int>> signs;
+  };
+  for (const auto& w :
+       std::vector<Want>{{"bit_c@80s", {{"Kp", -1}, {"Cp", -1}, {"Kg", -1}}},
+                         {"sample_c@80s", {{"Kp", +1}, {"Cp", -1}, {"Kg", +1}, {"Cg", +1}}}}) {
+    auto ld = load("results-gr/results-calibrated.csv", w.response);
+    ResponseSurfaceFit fit(ld.data, parse_model("quadratic", ld.data.factor_names(), "test"));
+    const auto coefs = fit.coefficients(0.95);
+    for (const auto& [term, sign] : w.signs) {
+      const auto c = std::find_if(coefs.begin(), coefs.end(),
+                                  [&](const Coefficient& x) { return x.term == term; });
+      ASSERT_NE(c, coefs.end()) << w.response << " " << term;
+      EXPECT_EQ(c->estimate > 0 ? 1 : -1, sign) << w.response << " " << term << " " << c->estimate;
+    }
+    EXPECT_TRUE(
+        check_runs(fit, RunCheckOptions{}, ld.other_responses, ld.other_response_names).empty())
+        << w.response;
   }
 }
 
