@@ -183,14 +183,18 @@ TEST(CalibratedCampaign, RmseAgainstTable4AndMainEffectSignsAsDocumented) {
       core::read_csv(testing::source_path("examples/paper/results-gr/results-calibrated.csv"));
   const auto paper =
       core::read_csv(testing::source_path("examples/paper/table4-runs-10-14-exchanged.csv"));
-  const std::vector<std::string> factors{"Kp", "Cp", "Kg", "Cg"};
+  std::vector<std::pair<std::size_t, std::size_t>> factor_cols;  // (paper, sim)
+  for (const char* f : {"Kp", "Cp", "Kg", "Cg"})
+    factor_cols.emplace_back(paper.column(f), sim.column(f));
   auto same_setting = [&](std::size_t ps, std::size_t ss) {
-    for (const auto& f : factors) {
-      const double a = paper.number(ps, paper.column(f)), b = sim.number(ss, sim.column(f));
+    for (const auto& [pc, sc] : factor_cols) {
+      const double a = paper.number(ps, pc), b = sim.number(ss, sc);
       if (std::abs(a - b) > 1e-9 * std::max(1.0, std::abs(a))) return false;
     }
     return true;
   };
+  const std::size_t sim_bit = sim.column("bit_c@80s"), sim_sample = sim.column("sample_c@80s");
+  const std::size_t paper_bit = paper.column("bit"), paper_sample = paper.column("sample");
   ASSERT_EQ(paper.rows.size(), 30u);
   ASSERT_EQ(sim.rows.size(), 30u);
   double sq_bit = 0.0, sq_sample = 0.0;
@@ -198,9 +202,8 @@ TEST(CalibratedCampaign, RmseAgainstTable4AndMainEffectSignsAsDocumented) {
     std::size_t s = 0;
     while (s < sim.rows.size() && !same_setting(p, s)) ++s;
     ASSERT_LT(s, sim.rows.size()) << "paper run " << paper.rows[p][0] << " has no simulated row";
-    const double db = sim.number(s, sim.column("bit_c@80s")) - paper.number(p, paper.column("bit"));
-    const double ds =
-        sim.number(s, sim.column("sample_c@80s")) - paper.number(p, paper.column("sample"));
+    const double db = sim.number(s, sim_bit) - paper.number(p, paper_bit);
+    const double ds = sim.number(s, sim_sample) - paper.number(p, paper_sample);
     sq_bit += db * db;
     sq_sample += ds * ds;
   }
