@@ -41,7 +41,9 @@ struct DiagnoseArgs {
   bool plain_whiteness = false;
   bool split_groups = false;
   bool noise_only_rmse_check = false;
-  bool local_change_check = false;
+  bool no_local_change_check = false;
+  bool local_change_fixed = false;
+  double local_change_factor = 1.5;
   bool linear_timing = false;
   int member_replays = 2;
   double step_scale = 1.0;
@@ -280,7 +282,9 @@ void run_diagnose(const DiagnoseArgs& a) {
   options.whiteness_after_ar = !a.plain_whiteness;
   options.name_whole_group = !a.split_groups;
   options.bed_floor_check = !a.noise_only_rmse_check;
-  options.local_change_check = a.local_change_check;
+  options.local_change_check = !a.no_local_change_check;
+  options.local_change_pseudo = !a.local_change_fixed;
+  options.local_change_factor = a.local_change_factor;
   std::vector<Simulator*> members;
   for (const auto& m : member_sims) members.push_back(m.get());
   const Attribution att = attribute(rec, sim, candidates, options, members);
@@ -305,7 +309,9 @@ void run_diagnose(const DiagnoseArgs& a) {
                            {"whiteness_after_ar", !a.plain_whiteness},
                            {"name_whole_group", !a.split_groups},
                            {"bed_floor_check", !a.noise_only_rmse_check},
-                           {"local_change_check", a.local_change_check},
+                           {"local_change_check", !a.no_local_change_check},
+                           {"local_change_null", a.local_change_fixed ? "fixed" : "pseudo"},
+                           {"local_change_factor", a.local_change_factor},
                            {"realisation_replay_cpu_s", member_cpu_s},
                            {"realisation_mechanical_cpu_s", realisation_cpu_s}};
   const std::string figure_note = write_report(a.out, report);
@@ -360,10 +366,18 @@ void setup_diagnose_command(CLI::App& root) {
                 "with --realisations: hold the refit's RMSE to 1.5 x the noise sd alone, not to "
                 "1.5 x the larger of it and the bed floor (what a recording from another "
                 "member's bed leaves; the check before session 18; docs/diagnose.md)");
-  cmd->add_flag("--local-change-check", args->local_change_check,
-                "with --realisations: answer 'unexplained' instead of 'no significant missing "
-                "physics' when the residual changes faster than any bed's does (a short pulse; "
-                "off by default, docs/diagnose.md 'A change no bed makes')");
+  cmd->add_flag("--no-local-change-check", args->no_local_change_check,
+                "with --realisations: answer 'no significant missing physics' even when the "
+                "residual changes faster than any bed's pseudo-recording does (a short pulse), "
+                "instead of 'unexplained' (the answer before session 21; docs/diagnose.md 'A "
+                "change no bed makes')");
+  cmd->add_flag("--local-change-fixed", args->local_change_fixed,
+                "with --realisations: the local-change limit as factor x the members' largest "
+                "change + 4 x the statistic's noise sd (session 19), not factor x the largest "
+                "over the members' pseudo-recordings (deviation + resampled noise)");
+  cmd->add_option("--local-change-factor", args->local_change_factor,
+                  "with --realisations: the local-change limit's factor (default 1.5)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-bed-null", args->no_bed_null,
                 "with --realisations: name the winner on delta BIC > 10 alone, without checking "
                 "it against what each bed alone gives it (the bed null; docs/diagnose.md)");

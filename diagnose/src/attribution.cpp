@@ -919,6 +919,7 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
   const bool take_delay = std::abs(delay_s) > member_reach;
   const Recording& rec = *obj.rec;
   const std::size_t n = rec.time_s.size();
+  std::unique_ptr<gsl_rng, void (*)(gsl_rng*)> rng(gsl_rng_alloc(gsl_rng_mt19937), gsl_rng_free);
   // The change of mean across each position t: mean(x[t, t + w)) − mean(x[t − w, t)), for
   // t = w … n − w (entry t − w).
   auto changes = [n](const std::vector<double>& x, std::size_t w) {
@@ -961,6 +962,25 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
       devs.push_back(member.at(sensor.name));
       for (double& v : devs.back()) v *= member_scale;
     }
+    // The noise's shape for the pseudo-recordings: AR(3) by Yule–Walker on the adjusted
+    // residual; a draw of n values after 200 of burn-in (unit innovation variance: each
+    // width rescales it).
+    const double adj_mean = std::accumulate(adjusted.begin(), adjusted.end(), 0.0) / double(n);
+    double innovation = 0.0;
+    const std::vector<double> phi = yule_walker(adjusted, 3, adj_mean, innovation);
+    auto ar_noise = [&phi](gsl_rng* r, std::size_t len) {
+      std::vector<double> hist(phi.size(), 0.0), y(len);
+      for (std::size_t t = 0; t < 200 + len; ++t) {
+        double v = gsl_ran_gaussian(r, 1.0);
+        for (std::size_t j = 0; j < phi.size(); ++j) v += phi[j] * hist[j];
+        if (!hist.empty()) {
+          std::rotate(hist.rbegin(), hist.rbegin() + 1, hist.rend());
+          hist[0] = v;
+        }
+        if (t >= 200) y[t - 200] = v;
+      }
+      return y;
+    };
     Attribution::LocalChange best;
     double best_ratio = -1.0;
     for (const int wi : opt.local_change_widths) {
@@ -973,8 +993,30 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
         const std::vector<double> dk = changes(dev, w);
         bed_max = std::max(bed_max, std::abs(dk[largest(dk)]));
       }
-      const double limit = opt.local_change_factor * bed_max +
-                           opt.local_change_noise_z * trimmed_rms(changes(adjusted, w));
+      double limit = 0.0, pseudo_at_width = 0.0;
+      if (opt.local_change_pseudo) {
+        // Each member's deviation plus thermocouple noise: an AR(3) of the adjusted residual's
+        // autocorrelation (Yule–Walker), scaled so that this statistic's rms on it equals the
+        // trimmed rms on the adjusted residual (which a short change hardly moves).
+        const double target = trimmed_rms(changes(adjusted, w));
+        double pseudo_max = 0.0;
+        for (std::size_t k = 0; k < devs.size(); ++k) {
+          gsl_rng_set(rng.get(), 20261223UL + 1000UL * k + w);
+          std::vector<double> y = ar_noise(rng.get(), n);
+          const std::vector<double> cy = changes(y, w);
+          double ms = 0.0;
+          for (double v : cy) ms += v * v;
+          const double scale = ms > 0.0 ? target / std::sqrt(ms / double(cy.size())) : 0.0;
+          for (std::size_t i = 0; i < n; ++i) y[i] = devs[k][i] + scale * y[i];
+          const std::vector<double> dk = changes(y, w);
+          pseudo_max = std::max(pseudo_max, std::abs(dk[largest(dk)]));
+        }
+        limit = opt.local_change_factor * pseudo_max;
+        pseudo_at_width = pseudo_max;
+      } else {
+        limit = opt.local_change_factor * bed_max +
+                opt.local_change_noise_z * trimmed_rms(changes(adjusted, w));
+      }
       const double ratio = limit > 0.0 ? std::abs(d[at]) / limit : 0.0;
       if (ratio > best_ratio) {
         best_ratio = ratio;
@@ -983,6 +1025,7 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
         best.width_s = rec.time_s[w] - rec.time_s[0];
         best.change_c = d[at];
         best.bed_max_c = bed_max;
+        best.pseudo_max_c = pseudo_at_width;
         best.limit_c = limit;
         best.beyond = std::abs(d[at]) > limit;
       }
@@ -1566,9 +1609,13 @@ Attribution attribute_on(const Recording& recording, Simulator& simulator,
       r << "no located window and no candidate lowers BIC by more than " << limit << ", but the "
         << beyond->sensor << " residual changes by " << beyond->change_c << " K between the "
         << beyond->width_s << " s before and after t = " << beyond->time_s
-        << " s, faster than any bed: limit " << beyond->limit_c << " K ("
-        << options.local_change_factor << " x the members' largest, " << beyond->bed_max_c
-        << " K, + " << options.local_change_noise_z << " noise sd)";
+        << " s, faster than any bed: limit " << beyond->limit_c << " K (";
+      if (options.local_change_pseudo)
+        r << options.local_change_factor << " x the largest over the members' pseudo-recordings, "
+          << beyond->pseudo_max_c << " K)";
+      else
+        r << options.local_change_factor << " x the members' largest, " << beyond->bed_max_c
+          << " K, + " << options.local_change_noise_z << " noise sd)";
       out.reason = r.str();
     } else {
       out.verdict = "no_significant_missing_physics";
@@ -1770,6 +1817,7 @@ core::Json Attribution::to_json(const Recording& recording) const {
                    {"width_s", lc.width_s},
                    {"change_c", lc.change_c},
                    {"bed_max_c", lc.bed_max_c},
+                   {"pseudo_max_c", lc.pseudo_max_c},
                    {"limit_c", lc.limit_c},
                    {"beyond", lc.beyond}});
   j["local_change"] = lcs;

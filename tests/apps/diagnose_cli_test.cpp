@@ -149,24 +149,32 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   }
   ASSERT_TRUE(first.contains("bed_null"));
   EXPECT_TRUE(first["bed_null"]["delta_bic"].is_array());
-  // The local-change statistics are reported per sensor; the check itself is off by default.
-  EXPECT_FALSE(first["engine"]["local_change_check"].get<bool>());
+  // The local-change check is on by default (session 21), its limit from the members'
+  // pseudo-recordings at factor 1.5; its statistics are reported per sensor.
+  EXPECT_TRUE(first["engine"]["local_change_check"].get<bool>());
+  EXPECT_EQ(first["engine"]["local_change_null"].get<std::string>(), "pseudo");
+  EXPECT_DOUBLE_EQ(first["engine"]["local_change_factor"].get<double>(), 1.5);
   ASSERT_TRUE(first.contains("local_change"));
   EXPECT_FALSE(first["local_change"].empty());
   for (const auto& lc : first["local_change"]) {
     EXPECT_GE(lc["limit_c"].get<double>(), 0.0);
     EXPECT_GT(lc["width_s"].get<double>(), 0.0);
+    EXPECT_NEAR(lc["limit_c"].get<double>(), 1.5 * lc["pseudo_max_c"].get<double>(), 1e-15);
   }
   // Stored runs reused (and the comparison switches taken); the traces made on two workers
   // equal those made on one.
   const auto again = diagnose(
-      "two", 1, " --no-bed-null --linear-timing --noise-only-rmse-check --local-change-check");
+      "two", 1,
+      " --no-bed-null --linear-timing --noise-only-rmse-check --no-local-change-check"
+      " --local-change-fixed --local-change-factor 2");
   EXPECT_EQ(again["engine"]["realisations_reused"].get<int>(), 2);
   EXPECT_TRUE(again["engine"]["trace_reused"].get<bool>());
   EXPECT_FALSE(again["engine"]["bed_null"].get<bool>());
   EXPECT_TRUE(again["engine"]["linear_timing"].get<bool>());
   EXPECT_FALSE(again["engine"]["bed_floor_check"].get<bool>());
-  EXPECT_TRUE(again["engine"]["local_change_check"].get<bool>());
+  EXPECT_FALSE(again["engine"]["local_change_check"].get<bool>());
+  EXPECT_EQ(again["engine"]["local_change_null"].get<std::string>(), "fixed");
+  EXPECT_DOUBLE_EQ(again["engine"]["local_change_factor"].get<double>(), 2.0);
   for (const auto& c : again["candidates"]) EXPECT_FALSE(c.contains("rmse_bed_floor_c"));
   EXPECT_TRUE(again["bed_null"]["delta_bic"].empty());
   for (const char* f : {"tiny.trace.realisation-1", "tiny.trace.realisation-2"})

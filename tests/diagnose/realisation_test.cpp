@@ -552,11 +552,14 @@ TEST(BedRealisation, AChangeNoBedMakesIsUnexplainedWithTheLocalChangeCheck) {
   // width plus 4 × the statistic's rms on the residual less the realisation term.
   const Recording rec = pulse_on_a_member_like_bed(24.0);
   LumpedSimulator sim;
+  AttributionOptions plain = swing_options();
+  plain.local_change_check = false;
   const Attribution without =
-      attribute(rec, sim, default_candidate_library(), swing_options(), swinging_members());
+      attribute(rec, sim, default_candidate_library(), plain, swinging_members());
   EXPECT_EQ(without.verdict, "no_significant_missing_physics") << without.reason;
   AttributionOptions check = swing_options();
   check.local_change_check = true;
+  check.local_change_pseudo = false;  // session 19's limit; the pseudo-recordings' below
   const Attribution with =
       attribute(rec, sim, default_candidate_library(), check, swinging_members());
   EXPECT_EQ(with.verdict, "unexplained") << with.reason;
@@ -580,6 +583,36 @@ TEST(BedRealisation, AChangeNoBedMakesIsUnexplainedWithTheLocalChangeCheck) {
   const Recording null_rec = pulse_on_a_member_like_bed(0.0);
   const Attribution null_with =
       attribute(null_rec, sim, default_candidate_library(), check, swinging_members());
+  EXPECT_EQ(null_with.verdict, "no_significant_missing_physics") << null_with.reason;
+  for (const auto& lc : null_with.local_changes) EXPECT_FALSE(lc.beyond) << lc.sensor;
+}
+
+TEST(BedRealisation, ThePseudoRecordingsLimitCatchesThePulseAndSparesTheBed) {
+  // Session 21's limit (the default): 1.5 × the largest change over the members'
+  // pseudo-recordings (each member's deviation plus AR(3) noise scaled to the residual's
+  // trimmed rms). The 24-W pulse is beyond it on the bit; the same bed without it is not, on
+  // either sensor.
+  LumpedSimulator sim;
+  AttributionOptions check = swing_options();
+  check.local_change_check = true;
+  ASSERT_TRUE(check.local_change_pseudo);
+  const Recording rec = pulse_on_a_member_like_bed(24.0);
+  const Attribution with =
+      attribute(rec, sim, default_candidate_library(), check, swinging_members());
+  EXPECT_EQ(with.verdict, "unexplained") << with.reason;
+  EXPECT_NE(with.reason.find("pseudo-recordings"), std::string::npos) << with.reason;
+  ASSERT_EQ(with.local_changes.size(), 2u);
+  for (const auto& lc : with.local_changes) {
+    EXPECT_GT(lc.pseudo_max_c, 0.0) << lc.sensor;
+    EXPECT_NEAR(lc.limit_c, check.local_change_factor * lc.pseudo_max_c, 1e-15) << lc.sensor;
+    if (lc.sensor == "bit") {
+      EXPECT_TRUE(lc.beyond);
+      EXPECT_GT(lc.time_s, 39.0);
+      EXPECT_LT(lc.time_s, 45.0);
+    }
+  }
+  const Attribution null_with = attribute(pulse_on_a_member_like_bed(0.0), sim,
+                                          default_candidate_library(), check, swinging_members());
   EXPECT_EQ(null_with.verdict, "no_significant_missing_physics") << null_with.reason;
   for (const auto& lc : null_with.local_changes) EXPECT_FALSE(lc.beyond) << lc.sensor;
 }

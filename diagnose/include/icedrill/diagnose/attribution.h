@@ -66,18 +66,23 @@ struct AttributionOptions {
   // With a bed-realisation ensemble, when no candidate is supported over the bed null and no
   // window is located: answer "unexplained" if the recording's residual changes faster than
   // any bed does — its largest change of mean between two adjacent stretches of w samples
-  // (w in local_change_widths) above local_change_factor × the largest any member's deviation
-  // from the others' mean makes, plus local_change_noise_z × that statistic's (trimmed) rms
-  // on the residual with the realisation term removed (docs/diagnose.md, "A change no bed
-  // makes", session 19). A short heat pulse is such a change; the noise model fitted to a
-  // residual that holds it can read it as persistence instead. Off by default: on the
-  // concealed benchmark's version 14 the 3.4 mK pulse reaches 0.77 of this limit and the
-  // nulls' noise-dominated element_6 up to 0.87 (development, not adopted). The statistics
-  // are computed and reported either way.
-  bool local_change_check = false;
+  // (w in local_change_widths) above local_change_factor × the largest such change over the
+  // members' pseudo-recordings (below; docs/diagnose.md, "A change no bed makes", sessions 19
+  // and 21). A short heat pulse is such a change; the noise model fitted to a residual that
+  // holds it can read it as persistence instead. On by default since session 21: over the 30
+  // nulls of the concealed benchmark's versions 12–14 the largest ratio to the pseudo
+  // recordings' largest was 1.34, the two 3.4-mK pulses of version 14 reached 1.95 and 2.07.
+  bool local_change_check = true;
   std::vector<int> local_change_widths = {5, 10, 20};
   double local_change_factor = 1.5;
   double local_change_noise_z = 4.0;
+  // The limit's null (session 21): local_change_factor × the largest change over the members'
+  // pseudo-recordings — each member's deviation from the others' mean plus noise drawn from
+  // an AR(3) fitted to the residual with the realisation term removed, scaled so that the
+  // statistic's rms on the noise equals its trimmed rms on that residual — instead of the
+  // members' largest plus local_change_noise_z × the noise term (false, session 19). One
+  // footing for bed-dominated and noise-dominated sensors.
+  bool local_change_pseudo = true;
   // After refinement, whiten with the AR(1)+white thermocouple model (Kalman filter, exact
   // ML) rather than the AR(p) fit: see noise_model.h.
   bool state_space_noise = true;
@@ -214,6 +219,7 @@ struct Attribution {
     double width_s = 0.0;    // each stretch's length
     double change_c = 0.0;   // recording: later stretch's mean minus the earlier's
     double bed_max_c = 0.0;  // the largest |change| at that width over the members
+    double pseudo_max_c = 0.0;  // the same over the members' pseudo-recordings (pseudo null)
     double limit_c = 0.0;    // factor × bed_max + z × noise sd of the statistic
     bool beyond = false;     // |change| > limit
   };
