@@ -14,7 +14,7 @@ Stages (run from the repository root, in order; each can be rerun alone):
                              (what only the scoring reads)
 
 The diagnosis simulates baseline.json (bed seed 7, the standard timestep); the truths come
-from bed seeds 38 and 39 (version 14; version 13: 36 and 37; version 12: 34 and 35; version 11: 32 and 33; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
+from bed seeds 46 and 47 (version 15; version 14: 38 and 39; version 13: 36 and 37; version 12: 34 and 35; version 11: 32 and 33; version 10: 30 and 31; version 9: 28 and 29; version 8: 26 and 27; versions 1 and 2: 8 and 9; version 3: 10 and 11; version 4:
 12 and 13; version 5: 14 and 15; version 6: 16 and 17; version 7: 18 and 19), run b with
 timestep_fraction 0.15 instead of 0.2: a different packing and contact history, so the
 diagnosis cannot win by reproducing the truth's numerics (the "inverse crime").
@@ -54,10 +54,12 @@ BASE_TERMS = ["contact_conduction", "drill_conduction", "friction", "drill_axial
 # (two effects outside the library, neither a change of the diagnosis); version 13 (session
 # 18) again, after the RMSE check against the bed floor was written on versions 10-12;
 # version 14 (session 18) again, with a second, larger heat pulse (no change of the
-# diagnosis).
+# diagnosis); version 15 (session 21) again, after the local-change check was given the
+# members' pseudo-recordings as its null and switched on, while reading versions 12-14's
+# nulls and pulses (beds 40-45 are calibration beds, never part of a version).
 RUNS = {
-    "a": {"bed.seed": 38},
-    "b": {"bed.seed": 39, "solver.timestep_fraction": 0.15},
+    "a": {"bed.seed": 46},
+    "b": {"bed.seed": 47, "solver.timestep_fraction": 0.15},
 }
 
 
@@ -231,9 +233,9 @@ SENSORS = ["bit", "element_6"]
 # 161-165, 261-265; version 8: 18, 28, nulls 171-175, 271-275; version 9: 19, 29, nulls
 # 181-185, 281-285; version 10: 20, 30, nulls 191-195, 291-295; version 11: 41, 51, nulls
 # 301-305, 401-405; version 12: 42, 52, nulls 306-310, 406-410; version 13: 43, 53, nulls
-# 311-315, 411-415).
-NOISE_SEEDS = {"a": [44], "b": [54]}
-NULL_SEEDS = {"a": [316, 317, 318, 319, 320], "b": [416, 417, 418, 419, 420]}
+# 311-315, 411-415; version 14: 44, 54, nulls 316-320, 416-420).
+NOISE_SEEDS = {"a": [45], "b": [55]}
+NULL_SEEDS = {"a": [321, 322, 323, 324, 325], "b": [421, 422, 423, 424, 425]}
 T0, T1, DT = 0.005, 1.0, 0.005  # recording times: 200 samples
 
 
