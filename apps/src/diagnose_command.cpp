@@ -178,6 +178,9 @@ void run_diagnose(const DiagnoseArgs& a) {
     throw core::InputError("--realisations " + std::to_string(a.realisations), "icedrill diagnose",
                            "give 0 (none) or 2 to 16 other bed seeds (a spread needs at least "
                            "three beds)");
+  if (!(a.local_change_factor > 0.0 && a.local_change_factor < 1e3))
+    throw core::InputError("--local-change-factor " + std::to_string(a.local_change_factor),
+                           "icedrill diagnose", "give a positive factor below 1000 (default 1.5)");
   if (!(a.step_scale >= 0.25 && a.step_scale <= 1.0))
     throw core::InputError("--realisation-step-scale " + std::to_string(a.step_scale),
                            "icedrill diagnose", "give a factor from 0.25 to 1 (1: off)");
@@ -374,10 +377,10 @@ void setup_diagnose_command(CLI::App& root) {
   cmd->add_flag("--local-change-fixed", args->local_change_fixed,
                 "with --realisations: the local-change limit as factor x the members' largest "
                 "change + 4 x the statistic's noise sd (session 19), not factor x the largest "
-                "over the members' pseudo-recordings (deviation + resampled noise)");
+                "over the members' pseudo-recordings (deviation + noise of the residual's own "
+                "autocorrelation and size)");
   cmd->add_option("--local-change-factor", args->local_change_factor,
-                  "with --realisations: the local-change limit's factor (default 1.5)")
-      ->check(CLI::PositiveNumber);
+                  "with --realisations: the local-change limit's factor (default 1.5)");
   cmd->add_flag("--no-bed-null", args->no_bed_null,
                 "with --realisations: name the winner on delta BIC > 10 alone, without checking "
                 "it against what each bed alone gives it (the bed null; docs/diagnose.md)");

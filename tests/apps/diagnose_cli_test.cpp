@@ -89,6 +89,8 @@ TEST(DiagnoseCli, BadRecordingsAreOneLineExitTwo) {
   expect_bad_input(setup("diag-replays", series(0.0)), "--member-replays 6", "--member-replays 6");
   expect_bad_input(setup("diag-step", series(0.0)), "--realisation-step-scale",
                    "--realisation-step-scale 1.5");
+  expect_bad_input(setup("diag-lc-factor", series(0.0)), "--local-change-factor",
+                   "--local-change-factor -1");
 }
 
 // dir/tiny.json (a tiny drilling run, ≈ 100 spheres, 0.02 s, with heat) and dir/rec.csv (a

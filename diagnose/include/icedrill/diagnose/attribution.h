@@ -220,7 +220,7 @@ struct Attribution {
     double change_c = 0.0;   // recording: later stretch's mean minus the earlier's
     double bed_max_c = 0.0;  // the largest |change| at that width over the members
     double pseudo_max_c = 0.0;  // the same over the members' pseudo-recordings (pseudo null)
-    double limit_c = 0.0;    // factor × bed_max + z × noise sd of the statistic
+    double limit_c = 0.0;    // factor × pseudo_max (session 19's: factor × bed_max + z × sd)
     bool beyond = false;     // |change| > limit
   };
   std::vector<LocalChange> local_changes;
