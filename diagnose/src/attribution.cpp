@@ -826,6 +826,23 @@ Objective member_ensemble(const Recording& rec, Simulator& sim,
   return ens;
 }
 
+// n values of the AR(p) process with coefficients `phi` and innovation sd `sd`, from rest
+// after 200 samples of burn-in (hist[j] is x_{t−1−j}).
+std::vector<double> ar_draw(gsl_rng* rng, const std::vector<double>& phi, double sd,
+                            std::size_t n) {
+  std::vector<double> hist(phi.size(), 0.0), y(n);
+  for (std::size_t t = 0; t < 200 + n; ++t) {
+    double v = gsl_ran_gaussian(rng, sd);
+    for (std::size_t j = 0; j < hist.size(); ++j) v += phi[j] * hist[j];
+    if (!hist.empty()) {
+      std::rotate(hist.rbegin(), hist.rbegin() + 1, hist.rend());
+      hist[0] = v;
+    }
+    if (t >= 200) y[t - 200] = v;
+  }
+  return y;
+}
+
 // The bed floor (docs/diagnose.md, "The bed floor"): what a recording that differs from the
 // simulation by its bed and its thermocouple alone leaves after the realisation term. Each
 // member k in turn is the rig's bed: the fitted prediction moved to the ensemble mean plus
@@ -863,18 +880,7 @@ std::map<std::string, double> bed_floor_rmse(const Objective& obj, const Predict
         }
       } else {
         const NoiseModel& nm = obj.noise.at(sensor.name);
-        // AR(p) from rest, 200 samples of burn-in; hist[j] is x_{t−1−j}.
-        const double sd = std::sqrt(std::max(nm.innovation_variance, 0.0));
-        std::vector<double> hist(nm.phi.size(), 0.0);
-        for (std::size_t t = 0; t < 200 + n; ++t) {
-          double v = gsl_ran_gaussian(rng.get(), sd);
-          for (std::size_t j = 0; j < hist.size(); ++j) v += nm.phi[j] * hist[j];
-          if (!hist.empty()) {
-            std::rotate(hist.rbegin(), hist.rbegin() + 1, hist.rend());
-            hist[0] = v;
-          }
-          if (t >= 200) noise[t - 200] = v;
-        }
+        noise = ar_draw(rng.get(), nm.phi, std::sqrt(std::max(nm.innovation_variance, 0.0)), n);
       }
       for (std::size_t i = 0; i < n; ++i)
         sensor.values_c[i] = p[i] + sh[i] + loo * unscale * dev[i] + noise[i];
@@ -963,24 +969,13 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
       for (double& v : devs.back()) v *= member_scale;
     }
     // The noise's shape for the pseudo-recordings: AR(3) by Yule–Walker on the adjusted
-    // residual; a draw of n values after 200 of burn-in (unit innovation variance: each
-    // width rescales it).
-    const double adj_mean = std::accumulate(adjusted.begin(), adjusted.end(), 0.0) / double(n);
-    double innovation = 0.0;
-    const std::vector<double> phi = yule_walker(adjusted, 3, adj_mean, innovation);
-    auto ar_noise = [&phi](gsl_rng* r, std::size_t len) {
-      std::vector<double> hist(phi.size(), 0.0), y(len);
-      for (std::size_t t = 0; t < 200 + len; ++t) {
-        double v = gsl_ran_gaussian(r, 1.0);
-        for (std::size_t j = 0; j < phi.size(); ++j) v += phi[j] * hist[j];
-        if (!hist.empty()) {
-          std::rotate(hist.rbegin(), hist.rbegin() + 1, hist.rend());
-          hist[0] = v;
-        }
-        if (t >= 200) y[t - 200] = v;
-      }
-      return y;
-    };
+    // residual (drawn with unit innovations: each width rescales it).
+    std::vector<double> phi;
+    if (opt.local_change_pseudo) {
+      const double mean = std::accumulate(adjusted.begin(), adjusted.end(), 0.0) / double(n);
+      double innovation = 0.0;
+      phi = yule_walker(adjusted, 3, mean, innovation);
+    }
     Attribution::LocalChange best;
     double best_ratio = -1.0;
     for (const int wi : opt.local_change_widths) {
@@ -988,35 +983,27 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
       if (2 * w > n) continue;
       const std::vector<double> d = changes(e, w);
       const std::size_t at = largest(d);
-      double bed_max = 0.0;
-      for (const auto& dev : devs) {
-        const std::vector<double> dk = changes(dev, w);
+      // Each member's change series; with the pseudo null also that of its pseudo-recording,
+      // the deviation plus thermocouple noise (the AR(3) above, scaled so that this
+      // statistic's rms on it equals the trimmed rms on the adjusted residual, which a short
+      // change hardly moves). The statistic is linear, so the two series add.
+      const double noise_rms = trimmed_rms(changes(adjusted, w));
+      double bed_max = 0.0, pseudo_max = 0.0;
+      for (std::size_t k = 0; k < devs.size(); ++k) {
+        std::vector<double> dk = changes(devs[k], w);
         bed_max = std::max(bed_max, std::abs(dk[largest(dk)]));
+        if (!opt.local_change_pseudo) continue;
+        gsl_rng_set(rng.get(), 20261223UL + 1000UL * k + w);
+        const std::vector<double> cy = changes(ar_draw(rng.get(), phi, 1.0, n), w);
+        double ms = 0.0;
+        for (double v : cy) ms += v * v;
+        const double scale = ms > 0.0 ? noise_rms / std::sqrt(ms / double(cy.size())) : 0.0;
+        for (std::size_t i = 0; i < dk.size(); ++i) dk[i] += scale * cy[i];
+        pseudo_max = std::max(pseudo_max, std::abs(dk[largest(dk)]));
       }
-      double limit = 0.0, pseudo_at_width = 0.0;
-      if (opt.local_change_pseudo) {
-        // Each member's deviation plus thermocouple noise: an AR(3) of the adjusted residual's
-        // autocorrelation (Yule–Walker), scaled so that this statistic's rms on it equals the
-        // trimmed rms on the adjusted residual (which a short change hardly moves).
-        const double target = trimmed_rms(changes(adjusted, w));
-        double pseudo_max = 0.0;
-        for (std::size_t k = 0; k < devs.size(); ++k) {
-          gsl_rng_set(rng.get(), 20261223UL + 1000UL * k + w);
-          std::vector<double> y = ar_noise(rng.get(), n);
-          const std::vector<double> cy = changes(y, w);
-          double ms = 0.0;
-          for (double v : cy) ms += v * v;
-          const double scale = ms > 0.0 ? target / std::sqrt(ms / double(cy.size())) : 0.0;
-          for (std::size_t i = 0; i < n; ++i) y[i] = devs[k][i] + scale * y[i];
-          const std::vector<double> dk = changes(y, w);
-          pseudo_max = std::max(pseudo_max, std::abs(dk[largest(dk)]));
-        }
-        limit = opt.local_change_factor * pseudo_max;
-        pseudo_at_width = pseudo_max;
-      } else {
-        limit = opt.local_change_factor * bed_max +
-                opt.local_change_noise_z * trimmed_rms(changes(adjusted, w));
-      }
+      const double limit = opt.local_change_pseudo ? opt.local_change_factor * pseudo_max
+                                                   : opt.local_change_factor * bed_max +
+                                                         opt.local_change_noise_z * noise_rms;
       const double ratio = limit > 0.0 ? std::abs(d[at]) / limit : 0.0;
       if (ratio > best_ratio) {
         best_ratio = ratio;
@@ -1025,7 +1012,7 @@ std::vector<Attribution::LocalChange> local_changes(const Objective& obj,
         best.width_s = rec.time_s[w] - rec.time_s[0];
         best.change_c = d[at];
         best.bed_max_c = bed_max;
-        best.pseudo_max_c = pseudo_at_width;
+        best.pseudo_max_c = pseudo_max;
         best.limit_c = limit;
         best.beyond = std::abs(d[at]) > limit;
       }

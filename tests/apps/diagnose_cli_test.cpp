@@ -165,10 +165,10 @@ TEST(DiagnoseCli, RealisationsAreStoredReusedAndIndependentOfThreads) {
   }
   // Stored runs reused (and the comparison switches taken); the traces made on two workers
   // equal those made on one.
-  const auto again = diagnose(
-      "two", 1,
-      " --no-bed-null --linear-timing --noise-only-rmse-check --no-local-change-check"
-      " --local-change-fixed --local-change-factor 2");
+  const auto again =
+      diagnose("two", 1,
+               " --no-bed-null --linear-timing --noise-only-rmse-check --no-local-change-check"
+               " --local-change-fixed --local-change-factor 2");
   EXPECT_EQ(again["engine"]["realisations_reused"].get<int>(), 2);
   EXPECT_TRUE(again["engine"]["trace_reused"].get<bool>());
   EXPECT_FALSE(again["engine"]["bed_null"].get<bool>());

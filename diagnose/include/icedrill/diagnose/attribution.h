@@ -215,13 +215,13 @@ struct Attribution {
   // width where their ratio is largest (empty when it was not computed).
   struct LocalChange {
     std::string sensor;
-    double time_s = 0.0;     // where the two stretches meet
-    double width_s = 0.0;    // each stretch's length
-    double change_c = 0.0;   // recording: later stretch's mean minus the earlier's
-    double bed_max_c = 0.0;  // the largest |change| at that width over the members
+    double time_s = 0.0;        // where the two stretches meet
+    double width_s = 0.0;       // each stretch's length
+    double change_c = 0.0;      // recording: later stretch's mean minus the earlier's
+    double bed_max_c = 0.0;     // the largest |change| at that width over the members
     double pseudo_max_c = 0.0;  // the same over the members' pseudo-recordings (pseudo null)
-    double limit_c = 0.0;    // factor × pseudo_max (session 19's: factor × bed_max + z × sd)
-    bool beyond = false;     // |change| > limit
+    double limit_c = 0.0;       // factor × pseudo_max (session 19's: factor × bed_max + z × sd)
+    bool beyond = false;        // |change| > limit
   };
   std::vector<LocalChange> local_changes;
 
