@@ -7,11 +7,15 @@ lines were time-stamped (progress-stamped.log: one line per 2 s of simulated tim
 pause, resume, renice, kill and binary switch was logged (HISTORY). This script:
 
 1. splits the run into the segments between consecutive progress stamps;
-2. calls a segment clean when no HISTORY event and no note falls inside it (the machine was
-   then running the campaign alone, at normal priority) and takes its stamped duration;
+2. calls a segment clean when no HISTORY event and no note falls inside it and it overlaps no
+   disturbed period (from a `pause` or `renice 19` line to the next `continue`, `renice 0`,
+   `resume` or `start` line: a campaign paused or starved beside CI for several segments), so
+   that the machine was then running the campaign alone, at normal priority; a clean segment
+   keeps its stamped duration;
 3. gives every other segment the pace (wall seconds per simulated second) interpolated in t
    between the nearest clean segments before and after it;
-4. prints the segments and the total: measured (clean) plus interpolated.
+4. prints the segments and the total: measured (clean) plus interpolated, and the part up to
+   t = 80 s (the drilling; the dwell and lift follow).
 
 Usage: wall-time.py HISTORY progress-stamped.log [START]
 START: when the campaign started (ISO 8601, UTC); by default 2026-12-17T13:58:00Z, the first
@@ -29,11 +33,25 @@ def when(s):
     return dt.datetime.strptime(s, "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=dt.timezone.utc)
 
 
+OPENS = re.compile(r"^(pause|renice 19|resume at nice 19)\b")
+CLOSES = re.compile(r"^(continue|renice 0|resume|start)\b")
+
+
 def main(history, stamped, start):
-    events = []
+    events, periods, opened = [], [], None
     for line in open(history):
-        for m in STAMP.finditer(line):
-            events.append(when(m.group(1)))
+        stamps = [when(m.group(1)) for m in STAMP.finditer(line)]
+        events += stamps
+        if not stamps:
+            continue
+        head = line.strip()
+        if opened is not None and CLOSES.match(head) and not OPENS.match(head):
+            periods.append((opened, stamps[0]))
+            opened = None
+        if OPENS.match(head) and opened is None:
+            opened = stamps[0]
+    if opened is not None:
+        periods.append((opened, dt.datetime.max.replace(tzinfo=dt.timezone.utc)))
     points = [(when(start), 0.0, "")]
     for line in open(stamped):
         m, t = STAMP.match(line), T_OF.search(line)
@@ -44,7 +62,8 @@ def main(history, stamped, start):
         points.append((when(m.group(1)), float(t.group(1)), note))
     segments = []
     for (w0, t0, _), (w1, t1, note) in zip(points, points[1:]):
-        disturbed = bool(note) or any(w0 < e <= w1 for e in events)
+        disturbed = (bool(note) or any(w0 < e <= w1 for e in events) or
+                     any(a < w1 and w0 < b for a, b in periods))
         segments.append({"t0": t0, "t1": t1, "wall": (w1 - w0).total_seconds(),
                          "clean": not disturbed, "note": note})
     clean = [s for s in segments if s["clean"]]
@@ -63,7 +82,7 @@ def main(history, stamped, start):
         (ta, pa), (tb, pb) = before[-1], after[0]
         return pa if tb == ta else pa + (pb - pa) * (t - ta) / (tb - ta)
 
-    total = measured = 0.0
+    total = measured = to_80 = 0.0
     print("t from   to      stamped min   used min   how")
     for s in segments:
         if s["clean"]:
@@ -74,11 +93,13 @@ def main(history, stamped, start):
             how = "interpolated (pause, kill, renice or switch inside" + \
                 (": " + s["note"] if s["note"] else "") + ")"
         total += used
+        if s["t1"] <= 80.0 + 1e-3:
+            to_80 += used  # the drilling to the final depth (PHYSICS.md: 80 s), dwell and lift after
         print(f"{s['t0']:6.1f} {s['t1']:6.1f}   {s['wall'] / 60:9.1f}   {used / 60:8.1f}   {how}")
     t_end = segments[-1]["t1"]
     print(f"simulated {t_end:.1f} s; measured segments {measured / 3600:.2f} h "
           f"({sum(s['t1'] - s['t0'] for s in clean):.0f} s of simulated time), "
-          f"idle-machine wall time {total / 3600:.2f} h")
+          f"idle-machine wall time {total / 3600:.2f} h ({to_80 / 3600:.2f} h to t = 80 s)")
 
 
 if __name__ == "__main__":
