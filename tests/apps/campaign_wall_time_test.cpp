@@ -3,7 +3,6 @@
 // made-up record whose answer is known.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -11,21 +10,14 @@
 
 namespace {
 
-using icedrill::testing::slurp;
-using icedrill::testing::source_path;
+using icedrill::testing::run_python;
+using icedrill::testing::shell_word;
 using icedrill::testing::temp_dir;
-
-std::string quoted(const std::string& path) {
-  std::string q(1, '\'');
-  q += path;
-  q += '\'';
-  return q;
-}
 
 class WallTime : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (std::system("command -v python3 > /dev/null 2>&1") != 0)
+    if (!icedrill::testing::have_python3())
       GTEST_SKIP() << "python3 not installed (scripts/install-deps.sh installs it with the peers)";
     dir_ = temp_dir("wall-time");
   }
@@ -33,16 +25,15 @@ class WallTime : public ::testing::Test {
   std::string run(const std::string& history, const std::string& stamped) {
     std::ofstream(dir_ / "HISTORY") << history;
     std::ofstream(dir_ / "stamped.log") << stamped;
-    std::string cmd = "python3 ";
-    cmd += quoted(source_path("examples/paper/campaign-state/wall-time.py"));
+    std::string args;
     for (const char* f : {"HISTORY", "stamped.log"}) {
-      cmd += ' ';
-      cmd += quoted((dir_ / f).string());
+      args += shell_word((dir_ / f).string());
+      args += ' ';
     }
-    cmd += " 2026-01-01T00:00:00Z >";
-    cmd += quoted((dir_ / "out").string());
-    EXPECT_EQ(std::system(cmd.c_str()), 0);
-    return slurp(dir_ / "out");
+    const auto r =
+        run_python("examples/paper/campaign-state/wall-time.py", args + "2026-01-01T00:00:00Z");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.out;
   }
   std::filesystem::path dir_;
 };

@@ -3,7 +3,6 @@
 // reference itself (every difference zero) and on a copy with known shifts.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -14,33 +13,13 @@
 
 namespace {
 
-using icedrill::testing::slurp;
+using icedrill::testing::CliResult;
+using icedrill::testing::run_python;
+using icedrill::testing::shell_word;
 using icedrill::testing::source_path;
 using icedrill::testing::temp_dir;
 
-struct Ran {
-  int exit_code;
-  std::string out, err;
-};
-
-// A path as one shell word.
-std::string quoted(const std::string& path) {
-  std::string q(1, '\'');
-  q += path;
-  q += '\'';
-  return q;
-}
-
-Ran run_script(const std::string& args, const std::filesystem::path& dir) {
-  const auto out = dir / "stdout", err = dir / "stderr";
-  std::string cmd = "python3 ";
-  cmd += quoted(source_path("examples/paper/convergence/row-summary.py"));
-  cmd += " " + args;
-  cmd += " >" + quoted(out.string());
-  cmd += " 2>" + quoted(err.string());
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
+const char* const kScript = "examples/paper/convergence/row-summary.py";
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> cells;
@@ -88,7 +67,7 @@ std::filesystem::path shifted_copy(const std::filesystem::path& dir) {
 class ConvergenceRow : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (std::system("command -v python3 > /dev/null 2>&1") != 0)
+    if (!icedrill::testing::have_python3())
       GTEST_SKIP() << "python3 not installed (scripts/install-deps.sh installs it with the peers)";
     dir_ = temp_dir("convergence-row");
   }
@@ -96,8 +75,8 @@ class ConvergenceRow : public ::testing::Test {
 };
 
 TEST_F(ConvergenceRow, TheReferenceAgainstItselfDiffersByNothing) {
-  const std::string ref = quoted(source_path("examples/paper/results-gr/results.csv"));
-  const Ran r = run_script(ref + " " + ref + " reference", dir_);
+  const std::string ref = shell_word(source_path("examples/paper/results-gr/results.csv"));
+  const CliResult r = run_python(kScript, ref + " " + ref + " reference");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["row"], "reference");
@@ -109,7 +88,7 @@ TEST_F(ConvergenceRow, TheReferenceAgainstItselfDiffersByNothing) {
 
 TEST_F(ConvergenceRow, AKnownShiftComesOutAsThatShift) {
   const auto row = shifted_copy(dir_);
-  const Ran r = run_script(quoted(row.string()), dir_);
+  const CliResult r = run_python(kScript, shell_word(row.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto d = nlohmann::json::parse(r.out)["row_minus_reference"];
   // The interpolation is linear in the lanes' values, so a constant shift passes through it.
@@ -122,7 +101,7 @@ TEST_F(ConvergenceRow, AKnownShiftComesOutAsThatShift) {
   // A warmer bit crosses the paper's -123.02 C at another modulus: the row's own G_r* moves.
   EXPECT_GT(std::abs(d["own_gr_star_pa"].get<double>()), 1e5);
 
-  const Ran md = run_script("--markdown " + quoted(row.string()), dir_);
+  const CliResult md = run_python(kScript, "--markdown " + shell_word(row.string()));
   ASSERT_EQ(md.exit_code, 0) << md.err;
   EXPECT_NE(md.out.find("(+0.50)"), std::string::npos) << md.out;
   EXPECT_NE(md.out.find("(-0.25)"), std::string::npos) << md.out;
@@ -131,13 +110,13 @@ TEST_F(ConvergenceRow, AKnownShiftComesOutAsThatShift) {
 }
 
 TEST_F(ConvergenceRow, BadInputExitsTwoWithOneLine) {
-  const Ran missing = run_script(quoted((dir_ / "none.csv").string()), dir_);
+  const CliResult missing = run_python(kScript, shell_word((dir_ / "none.csv").string()));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(icedrill::testing::line_count(missing.err), 1) << missing.err;
   EXPECT_NE(missing.err.find("not found"), std::string::npos) << missing.err;
 
   std::ofstream(dir_ / "wrong.csv") << "a,b\n1,2\n";
-  const Ran wrong = run_script(quoted((dir_ / "wrong.csv").string()), dir_);
+  const CliResult wrong = run_python(kScript, shell_word((dir_ / "wrong.csv").string()));
   EXPECT_EQ(wrong.exit_code, 2);
   EXPECT_EQ(icedrill::testing::line_count(wrong.err), 1) << wrong.err;
   EXPECT_TRUE(wrong.out.empty());

@@ -80,6 +80,44 @@ inline CliResult run_cli(const std::string& args, const std::string& stdin_text 
   return r;
 }
 
+// A string as one single-quoted shell word (the paths here hold no quote).
+inline std::string shell_word(const std::string& s) {
+  std::string q(1, '\'');
+  q += s;
+  q += '\'';
+  return q;
+}
+
+// Whether python3 is on PATH (scripts/install-deps.sh installs it with the peers).
+inline bool have_python3() {
+  return std::system("command -v python3 > /dev/null 2>&1") == 0;
+}
+
+// Runs one of the repository's Python scripts (path relative to the source tree) with `args`
+// appended as shell words (quote them yourself), capturing exit code, stdout and stderr.
+inline CliResult run_python(const std::string& script, const std::string& args) {
+  static int counter = 0;
+  auto dir = std::filesystem::temp_directory_path() /
+             ("icedrill-py-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::create_directories(dir);
+  const auto out = dir / "out", err = dir / "err";
+  std::string cmd = "python3 ";
+  cmd += shell_word(std::string(ICEDRILL_SOURCE_DIR) + "/" + script);
+  cmd += ' ';
+  cmd += args;
+  cmd += " >";
+  cmd += shell_word(out.string());
+  cmd += " 2>";
+  cmd += shell_word(err.string());
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
 // Counts the lines of a string (a trailing newline does not start a new line).
 inline int line_count(const std::string& s) {
   int n = 0;
