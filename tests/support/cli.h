@@ -58,8 +58,17 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   return dir;
 }
 
-// `args` is appended to the binary's path as shell words (quote them yourself).
-inline CliResult run_cli(const std::string& args, const std::string& stdin_text = "") {
+// A string as one single-quoted shell word (the paths here hold no quote).
+inline std::string shell_word(const std::string& s) {
+  std::string q(1, '\'');
+  q += s;
+  q += '\'';
+  return q;
+}
+
+// Runs a shell command line with `stdin_text` on its standard input and captures exit code,
+// stdout and stderr.
+inline CliResult run_command(const std::string& command, const std::string& stdin_text = "") {
   static int counter = 0;
   auto dir = std::filesystem::temp_directory_path() /
              ("icedrill-cli-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
@@ -69,8 +78,10 @@ inline CliResult run_cli(const std::string& args, const std::string& stdin_text 
     std::ofstream f(in);
     f << stdin_text;
   }
-  const std::string cmd = std::string("'") + ICEDRILL_BIN + "' " + args + " <'" + in.string() +
-                          "' >'" + out.string() + "' 2>'" + err.string() + "'";
+  std::string cmd = command;
+  cmd += " <" + shell_word(in.string());
+  cmd += " >" + shell_word(out.string());
+  cmd += " 2>" + shell_word(err.string());
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -80,12 +91,12 @@ inline CliResult run_cli(const std::string& args, const std::string& stdin_text 
   return r;
 }
 
-// A string as one single-quoted shell word (the paths here hold no quote).
-inline std::string shell_word(const std::string& s) {
-  std::string q(1, '\'');
-  q += s;
-  q += '\'';
-  return q;
+// `args` is appended to the binary's path as shell words (quote them yourself).
+inline CliResult run_cli(const std::string& args, const std::string& stdin_text = "") {
+  std::string cmd = shell_word(ICEDRILL_BIN);
+  cmd += ' ';
+  cmd += args;
+  return run_command(cmd, stdin_text);
 }
 
 // Whether python3 is on PATH (scripts/install-deps.sh installs it with the peers).
@@ -94,28 +105,13 @@ inline bool have_python3() {
 }
 
 // Runs one of the repository's Python scripts (path relative to the source tree) with `args`
-// appended as shell words (quote them yourself), capturing exit code, stdout and stderr.
+// appended as shell words (quote them yourself).
 inline CliResult run_python(const std::string& script, const std::string& args) {
-  static int counter = 0;
-  auto dir = std::filesystem::temp_directory_path() /
-             ("icedrill-py-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  std::filesystem::create_directories(dir);
-  const auto out = dir / "out", err = dir / "err";
   std::string cmd = "python3 ";
   cmd += shell_word(std::string(ICEDRILL_SOURCE_DIR) + "/" + script);
   cmd += ' ';
   cmd += args;
-  cmd += " >";
-  cmd += shell_word(out.string());
-  cmd += " 2>";
-  cmd += shell_word(err.string());
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove_all(dir);
-  return r;
+  return run_command(cmd);
 }
 
 // Counts the lines of a string (a trailing newline does not start a new line).
