@@ -211,6 +211,30 @@ TEST(CampaignCli, KilledRunContinuesFromItsCheckpoint) {
   EXPECT_EQ(stale_files(), 0);  // removed by the resumed run
 }
 
+// A checkpoint the run cannot continue from (here not a checkpoint at all; in practice one
+// written over another settled bed, docs/run-file.md) is set aside: the run starts again
+// from t = 0, says so on stderr, and the results are those of the campaign that went through.
+TEST(CampaignCli, ACheckpointTheRunCannotContinueFromIsRunAgainAndSaysSo) {
+  Case c("badckpt",
+         "std_order,run_order,block,point_type,Kp,Cg,rpm\n"
+         "1,1,1,factorial,50,3,200\n2,2,1,factorial,150,8,200\n");
+  const auto full = run_cli(c.args("out", "-q"));
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const std::string expected = itest::slurp(c.dir / "out" / "results.csv");
+  // The run unfinished again (no journal entry, no table), with a useless checkpoint.
+  fs::remove(c.dir / "out" / "runs" / "run-000.json");
+  fs::remove(c.dir / "out" / "results.csv");
+  std::ofstream(c.dir / "out" / "run-000.h5.checkpoint") << "not a checkpoint\n";
+  const auto again = run_cli(c.args("out", "--resume"));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("campaign: run-000 cannot continue from run-000.h5.checkpoint ("),
+            std::string::npos)
+      << again.err;
+  EXPECT_NE(again.err.find("it starts again from t = 0"), std::string::npos) << again.err;
+  EXPECT_EQ(itest::slurp(c.dir / "out" / "results.csv"), expected);
+  EXPECT_FALSE(fs::exists(c.dir / "out" / "run-000.h5.checkpoint"));
+}
+
 TEST(CampaignCli, UnknownScenarioParameterIsExit2) {
   std::string map = kMap;
   map.replace(map.find("protocol.rpm"), 12, "protocol.rmp");

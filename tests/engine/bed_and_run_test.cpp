@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "icedrill/core/error.h"
@@ -162,6 +164,57 @@ TEST(Run, RestartContinuesBitIdentically) {
     EXPECT_EQ(a.mean_torque, b.mean_torque);
     EXPECT_GT(a.work, 0.0);  // the drill did touch the bed
   }
+  std::filesystem::remove_all(dir);
+}
+
+// A checkpoint is continued only over the bed it ran on: the drill's start height it stores
+// is compared with the prepared bed's (the restart of a t = 66 s reference checkpoint over a
+// bed settled again with one thread instead of two ran into a 45 m/s runaway within 300 steps;
+// docs/run-file.md). Here the stored height is moved by 1 µm, as another packing
+// would move it, and the restart must refuse with a message naming both heights.
+TEST(Run, RestartRefusesACheckpointWrittenOverAnotherBed) {
+  const auto dir = icedrill::testing::temp_dir("restart-bed");
+  const Scenario sc = parse_scenario(small_doc(dir.string()), "small.json");
+  RunOptions first;
+  first.output = (dir / "a.h5").string();
+  first.checkpoint_at = 0.004;
+  first.checkpoint_path = (dir / "mid.ckpt").string();
+  const RunSummary a = run_simulation(sc, first);
+  std::string bytes;
+  {
+    std::ifstream f(first.checkpoint_path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  // Layout (simulation.cpp, save_checkpoint): magic line, u64 length + scenario text, then the
+  // drill start height as a double.
+  const std::size_t magic = std::string("icedrill-checkpoint 1\n").size();
+  std::uint64_t n = 0;
+  std::memcpy(&n, bytes.data() + magic, 8);
+  const std::size_t at = magic + 8 + n;
+  double top = 0.0;
+  std::memcpy(&top, bytes.data() + at, 8);
+  ASSERT_EQ(top, a.bed_top);  // the layout read right
+  const double moved = top + 1e-6;
+  std::memcpy(bytes.data() + at, &moved, 8);
+  const auto other = dir / "other-bed.ckpt";
+  { std::ofstream(other, std::ios::binary) << bytes; }
+  RunOptions rest;
+  rest.output = (dir / "b.h5").string();
+  rest.restart = other.string();
+  try {
+    run_simulation(sc, rest);
+    ADD_FAILURE() << "a checkpoint written over another bed was continued";
+  } catch (const core::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("another settled bed"), std::string::npos) << m;
+    EXPECT_NE(m.find("loaded from"), std::string::npos) << m;  // the bed came from the cache
+    EXPECT_NE(m.find("--restart"), std::string::npos) << m;
+    EXPECT_EQ(e.exit_code(), core::kExitBadInput);
+  }
+  EXPECT_FALSE(std::filesystem::exists(rest.output));  // nothing written
+  // The untouched checkpoint still continues (RestartContinuesBitIdentically has the rest).
+  rest.restart = first.checkpoint_path;
+  EXPECT_NO_THROW(run_simulation(sc, rest));
   std::filesystem::remove_all(dir);
 }
 

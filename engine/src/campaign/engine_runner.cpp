@@ -108,9 +108,14 @@ GroupResult EngineRunner::run(const GroupSpec& spec) {
   RunSummary s;
   try {
     s = run_simulation(sc, opt);
-  } catch (const core::InputError&) {
+  } catch (const core::InputError& e) {
     if (opt.restart.empty()) throw;
-    // A checkpoint this run cannot continue from (another scenario's, cut short): start over.
+    // A checkpoint this run cannot continue from (another scenario's, cut short, written over
+    // another settled bed): start over, and say so — it can cost hours.
+    if (log)
+      log("campaign: " + run_name + " cannot continue from " +
+          fs::path(opt.checkpoint_path).filename().string() + " (" + e.what() +
+          "); it starts again from t = 0");
     fs::remove(opt.checkpoint_path);
     opt.restart.clear();
     s = run_simulation(sc, opt);

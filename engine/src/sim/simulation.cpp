@@ -168,10 +168,9 @@ void save_checkpoint(const std::string& path, const Scenario& sc, const Dem& dem
   core::write_file_atomic(path, o.str());
 }
 
-// Returns whether the checkpoint carries a heat state (then in heat_state).
-bool load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Recorder& rec,
-                     double& bed_top, std::string& heat_state) {
-  std::istringstream in(core::read_text_file(path));
+// The head of a checkpoint: the magic, the scenario it was written for (checked against
+// `sc`) and the drill's start height over the bed it ran on, which it returns.
+double read_checkpoint_head(std::istream& in, const std::string& path, const Scenario& sc) {
   std::string magic(sizeof kCkptMagic - 1, '\0');
   in.read(magic.data(), static_cast<std::streamsize>(magic.size()));
   if (!in || magic != kCkptMagic)
@@ -180,7 +179,46 @@ bool load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Reco
   if (read_string(in) != sc.doc.dump())
     throw core::InputError("checkpoint '" + path + "' was written for a different scenario",
                            "--restart", "restart with the scenario that wrote it");
+  double bed_top = 0.0;
   in.read(reinterpret_cast<char*>(&bed_top), 8);
+  if (!in) throw core::InputError("checkpoint '" + path + "' is truncated", "--restart", "");
+  return bed_top;
+}
+
+// The drill's start height a checkpoint was written over (its head read, the rest not).
+double checkpoint_bed_top(const std::string& path, const Scenario& sc) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f)
+    throw core::InputError("cannot read checkpoint '" + path + "'", "--restart",
+                           "check the path");
+  return read_checkpoint_head(f, path, sc);
+}
+
+// A checkpoint continues only over the settled bed it was written on. The drill's motion,
+// the heat side's context and the far-field mask are set up from the bed this run prepared,
+// before the checkpoint's state replaces the particles; a bed settled again with another
+// thread count (the settling is reproducible per thread count only) is another packing with
+// another drill start height, and the checkpoint's particles would meet the auger where it
+// never was (a runaway within a few hundred steps, or a quietly wrong run). The start height,
+// the highest particle top under the drill, differs between two packings in practice always.
+void check_restart_bed(const std::string& path, double ckpt_top, const PreparedBed& bed) {
+  if (ckpt_top == bed.top_z) return;
+  std::ostringstream o;
+  o.precision(12);
+  o << "checkpoint '" << path << "' was written over another settled bed: the drill started at "
+    << ckpt_top * 1e3 << " mm there and at " << bed.top_z * 1e3 << " mm over this run's bed ("
+    << (bed.from_cache ? "loaded from " + bed.cache_file : std::string("settled now")) << ")";
+  throw core::InputError(o.str(), "--restart",
+                         "restart beside the bed cache (bed.cache_dir) of the run that wrote it, "
+                         "or with no cache and that run's thread count, which settles the same "
+                         "bed again");
+}
+
+// Returns whether the checkpoint carries a heat state (then in heat_state).
+bool load_checkpoint(const std::string& path, const Scenario& sc, Dem& dem, Recorder& rec,
+                     double& bed_top, std::string& heat_state) {
+  std::istringstream in(core::read_text_file(path));
+  bed_top = read_checkpoint_head(in, path, sc);
   std::uint64_t ncol = 0;
   in.read(reinterpret_cast<char*>(&ncol), 8);
   for (std::uint64_t k = 0; k < ncol && in; ++k) {
@@ -206,7 +244,11 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   RunSummary sum;
   // The heat section is checked before the bed is settled (which can take minutes).
   if (opt.heat) validate_heat(sc.doc, sc.source);
+  // A restart's checkpoint is checked before the bed is prepared too (its scenario), and
+  // against it after (the bed it ran over).
+  const double ckpt_top = opt.restart.empty() ? 0.0 : checkpoint_bed_top(opt.restart, sc);
   const PreparedBed bed = prepare_bed(sc, opt.threads, opt.progress);
+  if (!opt.restart.empty()) check_restart_bed(opt.restart, ckpt_top, bed);
   sum.bed_from_cache = bed.from_cache;
   double bed_top = bed.top_z;
   const double dt = sc.dt();
