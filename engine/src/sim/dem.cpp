@@ -857,6 +857,10 @@ void Dem::pair_forces() {
     commit();
     tsum_[static_cast<std::size_t>(t)].pair_contacts = contacts;
     tsum_[static_cast<std::size_t>(t)].dissipated_power = dissipated;
+    // The drill and wall contacts of this thread's candidates, before the barrier: they need
+    // no pair force, and the threads' shares of the two loops then even out (bench/README.md,
+    // "Session 23").
+    body_pass<kHeat>(0);
 #pragma omp barrier
     // Fixed-order reduction of the per-thread buffers into the particle arrays.
     for (auto [q, q1] = owned_range(t); q < q1; ++q) {
@@ -880,15 +884,22 @@ void Dem::pair_forces() {
       p_.ty[q] = a4;
       p_.tz[q] = a5;
     }
+    // A chunk at the edge of this thread's range may hold a particle the next thread owns and
+    // has just summed: every sum is in before the contacts' forces are added.
+#pragma omp barrier
+    body_pass<kHeat>(1);
   }
 }
 
+// Phase 0, the contacts, runs inside the pair loop's parallel region before its barrier, so
+// that a thread with few drill candidates spends the time on its pair rows instead of
+// waiting; phase 1, after the pair forces are summed, books the contacts' power at the
+// full-step velocities and adds the forces. Each thread calls both with its own chunks.
 template <bool kHeat>
-void Dem::body_forces() {
+void Dem::body_pass(int phase) {
   // Only the particles that can touch the container or the drill (find_body_candidates).
   const std::size_t nc = body_cand_.size();
   const std::int32_t* near_drill_or_wall = body_cand_.data();
-  const int T = s_.threads;
   const double dt = s_.dt;
   const DrillState ds = d_.motion.at(static_cast<double>(step_ + 1) * dt);
   // Rotation is clockwise seen from above: ω about −z. Body frame → world: Rz(−angle).
@@ -906,10 +917,8 @@ void Dem::body_forces() {
   // drill's candidates cost far more than the wall's) balanced the loop but moved those lines
   // between the cores every step, which cost more than the imbalance (bench/README.md,
   // "Session 7").
-  constexpr std::size_t kChunk = 32;
+  constexpr std::size_t kChunk = kBodyChunk;
   const std::size_t nchunks = (nc + kChunk - 1) / kChunk;
-  body_chunks_.assign(nchunks, StepTotals{});
-#pragma omp parallel num_threads(T)
   {
     // The chunks that begin with a candidate this thread owns (candidates are in index order).
     const auto [own0, own1] = owned_range(omp_get_thread_num());
@@ -923,12 +932,64 @@ void Dem::body_forces() {
     const std::size_t chunk0 = first_chunk_from(own0);
     const std::size_t chunk1 = own1 >= na_ ? nchunks : first_chunk_from(own1);
     ContactForce cf;
-    struct Deferred {
-      double nx, ny, nz, delta, vrx, vry, vrz, wrx, wry, wrz;
-      double shear[3];
-      double* heat;  // the drill contact's heat sums, or null for a wall
-    };
-    Deferred deferred[2 + kMeshSlots];
+    using Deferred = BodyDeferred;
+    if (phase == 1) {
+      for (std::size_t chunk = chunk0; chunk < chunk1; ++chunk) {
+        [[maybe_unused]] StepTotals& loc = body_chunks_[chunk];
+        for (std::size_t k = chunk * kChunk; k < std::min(nc, (chunk + 1) * kChunk); ++k) {
+          const auto i = static_cast<std::size_t>(near_drill_or_wall[k]);
+          const double* bf = &body_f_[6 * k];
+          const double fx = bf[0], fy = bf[1], fz = bf[2], tx = bf[3], ty = bf[4], tz = bf[5];
+          if constexpr (kHeat) {
+            const double ri = p_.radius[i];
+            const double smi = std::sqrt(p_.mass[i]);
+            const Deferred* deferred = &body_def_[kBodyDeferSlots * k];
+            const int nd = body_nd_[k];
+            // The whole half kick this particle gets at the end of the step (pair forces are
+            // in p_ already, the wall and drill forces in the local sums); a frozen one gets
+            // none. The contacts are evaluated again from the history the step found, with the
+            // same forces, and their power booked at the full-step velocities.
+            const bool moves = !p_.frozen[i];
+            const double hm = moves ? 0.5 * dt * p_.inv_mass[i] : 0.0;
+            const double hj = moves ? 0.5 * dt * p_.inv_inertia[i] : 0.0;
+            const double dvx = hm * (p_.fx[i] + fx), dvy = hm * (p_.fy[i] + fy);
+            const double dvz = hm * (p_.fz[i] + fz) - (moves ? 0.5 * dt * s_.gravity : 0.0);
+            const double dwx = hj * (p_.tx[i] + tx), dwy = hj * (p_.ty[i] + ty),
+                         dwz = hj * (p_.tz[i] + tz);
+            for (int q = 0; q < nd; ++q) {
+              const Deferred& e = deferred[q];
+              const FullStepKick kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
+                                      dvy - ri * (dwz * e.nx - dwx * e.nz),
+                                      dvz - ri * (dwx * e.ny - dwy * e.nx),
+                                      dwx,
+                                      dwy,
+                                      dwz};
+              double sh[3] = {e.shear[0], e.shear[1], e.shear[2]};
+              hertz_mindlin<true>(pd, e.nx, e.ny, e.nz, e.delta, ri, smi, e.vrx, e.vry, e.vrz,
+                                  e.wrx, e.wry, e.wrz, dt, sh, cf, kick);
+              if (e.heat != nullptr) {
+                e.heat[1] += cf.power.sliding * dt;
+                e.heat[2] += cf.power.normal_damping * dt;
+                e.heat[3] += cf.power.tangential_damping * dt;
+                e.heat[4] += cf.power.rolling * dt;
+              }
+              loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
+                                      cf.power.tangential_damping + cf.power.rolling;
+            }
+          }
+          if (fx != 0.0 || fy != 0.0 || fz != 0.0 || tx != 0.0 || ty != 0.0 || tz != 0.0) {
+            p_.fx[i] += fx;
+            p_.fy[i] += fy;
+            p_.fz[i] += fz;
+            p_.tx[i] += tx;
+            p_.ty[i] += ty;
+            p_.tz[i] += tz;
+          }
+        }
+      }
+      return;
+    }
+    Deferred* deferred = nullptr;
     int nd = 0;
     struct Hit {
       std::int32_t tri;
@@ -955,6 +1016,7 @@ void Dem::body_forces() {
         // this particle's forces are known (the full-step velocities need the whole kick,
         // contact_law.h): the contact is kept here with its history as the step found it.
         nd = 0;
+        if constexpr (kHeat) deferred = &body_def_[kBodyDeferSlots * k];
         // A wall's power feeds only the step's dissipated_power total, booked with the pair
         // contacts' (accumulate_power); the drill's feeds its frictional heat.
         const bool book_wall = kHeat && s_.accumulate_power;
@@ -1113,50 +1175,20 @@ void Dem::body_forces() {
                                double(d_.elements - 1));
           }
         }
-        if constexpr (kHeat) {
-          // The whole half kick this particle gets at the end of the step (pair forces are
-          // in p_ already, the wall and drill forces in the local sums); a frozen one gets
-          // none. The contacts are evaluated again from the history the step found, with the
-          // same forces, and their power booked at the full-step velocities.
-          const bool moves = !p_.frozen[i];
-          const double hm = moves ? 0.5 * dt * p_.inv_mass[i] : 0.0;
-          const double hj = moves ? 0.5 * dt * p_.inv_inertia[i] : 0.0;
-          const double dvx = hm * (p_.fx[i] + fx), dvy = hm * (p_.fy[i] + fy);
-          const double dvz = hm * (p_.fz[i] + fz) - (moves ? 0.5 * dt * s_.gravity : 0.0);
-          const double dwx = hj * (p_.tx[i] + tx), dwy = hj * (p_.ty[i] + ty),
-                       dwz = hj * (p_.tz[i] + tz);
-          for (int q = 0; q < nd; ++q) {
-            const Deferred& e = deferred[q];
-            const FullStepKick kick{dvx - ri * (dwy * e.nz - dwz * e.ny),
-                                    dvy - ri * (dwz * e.nx - dwx * e.nz),
-                                    dvz - ri * (dwx * e.ny - dwy * e.nx),
-                                    dwx,
-                                    dwy,
-                                    dwz};
-            double sh[3] = {e.shear[0], e.shear[1], e.shear[2]};
-            hertz_mindlin<true>(pd, e.nx, e.ny, e.nz, e.delta, ri, smi, e.vrx, e.vry, e.vrz, e.wrx,
-                                e.wry, e.wrz, dt, sh, cf, kick);
-            if (e.heat != nullptr) {
-              e.heat[1] += cf.power.sliding * dt;
-              e.heat[2] += cf.power.normal_damping * dt;
-              e.heat[3] += cf.power.tangential_damping * dt;
-              e.heat[4] += cf.power.rolling * dt;
-            }
-            loc.dissipated_power += cf.power.sliding + cf.power.normal_damping +
-                                    cf.power.tangential_damping + cf.power.rolling;
-          }
-        }
-        if (fx != 0.0 || fy != 0.0 || fz != 0.0 || tx != 0.0 || ty != 0.0 || tz != 0.0) {
-          p_.fx[i] += fx;
-          p_.fy[i] += fy;
-          p_.fz[i] += fz;
-          p_.tx[i] += tx;
-          p_.ty[i] += ty;
-          p_.tz[i] += tz;
-        }
+        double* bf = &body_f_[6 * k];
+        bf[0] = fx;
+        bf[1] = fy;
+        bf[2] = fz;
+        bf[3] = tx;
+        bf[4] = ty;
+        bf[5] = tz;
+        if constexpr (kHeat) body_nd_[k] = static_cast<std::uint8_t>(nd);
       }
     }
   }
+}
+
+void Dem::body_totals() {
   StepTotals tot;
   for (const StepTotals& c : body_chunks_) tot += c;  // chunk order
   for (std::size_t u = 0; u < tsum_.size(); ++u) {
@@ -1175,16 +1207,23 @@ void Dem::body_forces() {
 void Dem::compute_forces(bool book_heat) {
   // Forces on frozen particles stay zero (set_frozen clears them). Those of the free prefix
   // need no clearing: pair_forces assigns them (the sum of the thread buffers), and
-  // body_forces adds to that.
+  // body_pass adds to that.
   // Only a step books heat: forces evaluated outside one (construction, freezing, a reset)
   // span no time.
-  if (s_.accumulate_heat && book_heat) {
+  // The drill and wall contacts are evaluated inside the pair loop's parallel region
+  // (body_pass), their totals summed by chunk afterwards.
+  const std::size_t nc = body_cand_.size();
+  body_chunks_.assign((nc + kBodyChunk - 1) / kBodyChunk, StepTotals{});
+  body_f_.resize(6 * nc);
+  const bool heat = s_.accumulate_heat && book_heat;
+  if (heat) {
+    body_nd_.resize(nc);
+    body_def_.resize(kBodyDeferSlots * nc);
     pair_forces<true>();
-    body_forces<true>();
   } else {
     pair_forces<false>();
-    body_forces<false>();
   }
+  body_totals();
   StepTotals tot;
   for (const StepTotals& ts : tsum_) tot += ts;  // thread order: deterministic
   totals_ = tot;

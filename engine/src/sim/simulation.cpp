@@ -189,8 +189,7 @@ double read_checkpoint_head(std::istream& in, const std::string& path, const Sce
 double checkpoint_bed_top(const std::string& path, const Scenario& sc) {
   std::ifstream f(path, std::ios::binary);
   if (!f)
-    throw core::InputError("cannot read checkpoint '" + path + "'", "--restart",
-                           "check the path");
+    throw core::InputError("cannot read checkpoint '" + path + "'", "--restart", "check the path");
   return read_checkpoint_head(f, path, sc);
 }
 

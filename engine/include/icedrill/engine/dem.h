@@ -161,7 +161,8 @@ class Dem {
   template <bool kHeat>
   void pair_forces();
   template <bool kHeat>
-  void body_forces();
+  void body_pass(int phase);
+  void body_totals();
   void count_active();
   // The free particles thread t owns in the per-particle loops (kick, drift, the pair loop's
   // force reduction, the drill and wall contacts): [na t / T, na (t + 1) / T).
@@ -197,7 +198,19 @@ class Dem {
   std::size_t na_ = 0;
   bool packed_frozen_ = false;  // pos_/vel_ hold the frozen suffix since the last build
   bool packed_active_ = false;  // pos_/vel_ hold the free prefix (set by the drift in step())
-  std::vector<std::int32_t> body_cand_;   // free particles near a wall or the drill
+  std::vector<std::int32_t> body_cand_;  // free particles near a wall or the drill
+  // What body_pass's phase 0 leaves per candidate for phase 1: the wall and drill forces and
+  // torques (6), and with heat the contacts to book (at most 2 walls + kMeshSlots).
+  struct BodyDeferred {
+    double nx, ny, nz, delta, vrx, vry, vrz, wrx, wry, wrz;
+    double shear[3];
+    double* heat;  // the drill contact's heat sums, or null for a wall
+  };
+  static constexpr std::size_t kBodyChunk = 32;
+  static constexpr std::size_t kBodyDeferSlots = 2 + kMeshSlots;
+  std::vector<double> body_f_;
+  std::vector<std::uint8_t> body_nd_;
+  std::vector<BodyDeferred> body_def_;
   std::vector<StaticPair> static_pairs_;  // frozen–frozen contacts (heat side only)
   std::vector<StaticWall> static_walls_;  // frozen–container contacts (heat side only)
   double work_ = 0.0;
@@ -234,7 +247,7 @@ class Dem {
   std::vector<std::pair<std::size_t, std::size_t>> buffer_rows_;  // rows each thread's buffer uses
   std::vector<double> pos_, vel_;  // packed x,y,z,r and v,ω for the pair loop
   std::vector<StepTotals> tsum_;
-  std::vector<StepTotals> body_chunks_;  // body_forces: totals per chunk of candidates
+  std::vector<StepTotals> body_chunks_;  // body_pass: totals per chunk of candidates
   // Heat bookkeeping over the thermal step.
   double drive_work_ = 0.0, torque_omega_ = 0.0, omega_sum_ = 0.0;
   std::int64_t heat_steps_ = 0;
