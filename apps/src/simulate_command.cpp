@@ -27,7 +27,7 @@ constexpr double kEstimatedRatePerThread = 5.5e6;
 struct SimulateArgs {
   std::string scenario, output, restart, export_dir, series_csv;
   int threads = 1;
-  bool dry_run = false, json = false, no_cache = false;
+  bool dry_run = false, json = false, no_cache = false, thaw = false;
   double stop_time = -1.0, checkpoint_at = -1.0;
 };
 
@@ -85,6 +85,10 @@ void run(const SimulateArgs& a) {
   opt.output = a.output;
   opt.version = ICEDRILL_VERSION;
   opt.restart = a.restart;
+  if (a.thaw && a.restart.empty())
+    throw core::InputError("--thaw needs --restart", "command line",
+                           "give the checkpoint whose frozen far field should thaw");
+  opt.thaw = a.thaw;
   opt.stop_time = a.stop_time;
   opt.series_csv = a.series_csv;
   opt.checkpoint_at = a.checkpoint_at;
@@ -121,6 +125,9 @@ void setup(CLI::App& root) {
   c->add_option("--series-csv", args->series_csv,
                 "also write the time series (depth, force, torque, ...) as CSV to this file");
   c->add_option("--restart", args->restart, "continue from a checkpoint of the same scenario");
+  c->add_flag("--thaw", args->thaw,
+              "with --restart: thaw the checkpoint's frozen far field and freeze nothing after "
+              "(the run beside a plain restart measures what the freeze changes)");
   c->add_option("--stop-time", args->stop_time, "end early at this simulated time [s]");
   c->add_option("--checkpoint-at", args->checkpoint_at,
                 "write <output>.checkpoint when this simulated time is reached [s]");
@@ -133,7 +140,9 @@ void setup(CLI::App& root) {
                "  icedrill simulate -s small.json -o run.h5 --json\n"
                "  icedrill simulate -s small.json -o run.h5 --series-csv series.csv\n"
                "  icedrill simulate -s small.json -o run.h5 --stop-time 0.5 --checkpoint-at 0.5\n"
-               "  icedrill simulate -s small.json -o run.h5 --restart run.h5.checkpoint");
+               "  icedrill simulate -s small.json -o run.h5 --restart run.h5.checkpoint\n"
+               "  icedrill simulate -s ref.json -o free.h5 --restart run.h5.checkpoint --thaw "
+               "--stop-time 44");
   c->callback([args] { run(*args); });
 }
 

@@ -322,6 +322,12 @@ TEST(SimulateCli, DryRunJsonAndBadInput) {
   }
   EXPECT_TRUE(std::filesystem::is_empty(dir / "a-folder"));
   EXPECT_FALSE(std::filesystem::exists(dir / "run2.h5"));
+  // --thaw frees a checkpoint's frozen field: without --restart it has nothing to act on.
+  r = icedrill::testing::run_cli(sim + "-o '" + (dir / "run3.h5").string() + "' --thaw");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("--thaw needs --restart"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run3.h5"));
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);

@@ -244,6 +244,22 @@ TEST(ThermalRun, FrozenFieldThatFollowsTheBitThawsAndRestartsBitForBit) {
   EXPECT_GT(b.thawed, 0u);  // thawing goes on after the restart
   EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
   EXPECT_EQ(a.heat_summary.dump(), b.heat_summary.dump());
+
+  // --thaw: the same checkpoint continued with its whole frozen field thawed (the freeze's
+  // effect measured from one state). Everything frozen there is freed before the first step
+  // and nothing thaws after; the frozen particles now take forces, so the run leaves the
+  // frozen one's trajectory, and every lane's ledger still closes.
+  RunOptions thawed = rest;
+  thawed.output = (dir / "thawed.h5").string();
+  thawed.thaw = true;
+  const RunSummary c = run_simulation(sc, thawed);
+  EXPECT_GT(c.frozen, 0u);
+  EXPECT_EQ(c.thawed, c.frozen);
+  EXPECT_LT(b.thawed, c.frozen);  // the plain restart still had a frozen field at its end
+  EXPECT_NE(c.kinetic_energy, b.kinetic_energy);
+  ASSERT_TRUE(c.heat);
+  EXPECT_LT(std::abs(lane(c, 0)["energy_balance_relative_error"].get<double>()), 1e-9);
+  std::filesystem::remove_all(dir);
 }
 
 // The followed limit moves in whole thaw steps of the deepest travel, never up on a lift, and

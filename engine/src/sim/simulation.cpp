@@ -6,6 +6,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -291,7 +292,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   bool restart_heat = false;
   if (!opt.restart.empty())
     restart_heat = load_checkpoint(opt.restart, sc, dem, rec, bed_top, heat_state);
-  // Frozen at the start of this invocation (a restart's come from its checkpoint).
+  // Frozen at the start of this invocation (a restart's come from its checkpoint; --thaw
+  // frees them after the heat side has its state, below).
   for (std::uint8_t f : dem.particles().frozen) sum.frozen += f;
   if (!opt.restart.empty() && heat_on && !restart_heat)
     throw core::InputError("--restart '" + opt.restart + "' holds no heat state", sc.source,
@@ -315,6 +317,13 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
       throw core::InputError("--restart '" + opt.restart + "': " + e.what(), sc.source,
                              "restart with the checkpoint this scenario wrote");
     }
+  }
+
+  // A checkpoint is written at the end of a thermal step, where the followed freeze thaws
+  // too, so the heat side meets the thawed contacts at a step boundary.
+  if (opt.thaw && !opt.restart.empty()) {
+    const double inf = std::numeric_limits<double>::infinity();
+    sum.thawed += dem.thaw(-inf, inf);
   }
 
   std::unique_ptr<RunFileWriter> file;
@@ -449,7 +458,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const double cpu0 = cpu_now();
   const std::int64_t rebuilds0 = dem.rebuilds();
   bool ckpt_due = false;
-  const bool follow = sc.bed.freeze && sc.bed.freeze_follow;
+  const bool follow = sc.bed.freeze && sc.bed.freeze_follow && !opt.thaw;
   const DrillMotion motion(bed_top + sc.drill.start_gap, sc.phases);
   // Where the last thaw left the limit (a restart's checkpoint comes after its step's thaw).
   double thaw_limit = follow ? followed_freeze_limit(sc, motion, dem.time()) : 0.0;

@@ -21,7 +21,10 @@ struct RunOptions {
   bool progress = false;  // progress bar on stderr (only drawn on a terminal)
   std::string output;     // run.h5 path; empty: no file
   std::string version = "0.0.0";
-  std::string restart;      // checkpoint to continue from (same scenario, same threads)
+  std::string restart;  // checkpoint to continue from (same scenario, same threads)
+  // With restart: thaw the checkpoint's whole frozen far field before the first step and
+  // freeze nothing after (the freeze's effect measured from a common state).
+  bool thaw = false;
   double stop_time = -1.0;  // end the run early at this simulated time (< 0: full run)
   bool heat = true;         // drive the heat side when the scenario has heat
   // Writes a checkpoint at this simulated time (< 0: none); for tests and long runs.
