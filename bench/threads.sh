@@ -14,16 +14,7 @@ window=${2:-0.02}
 reps=${3:-3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# The checkpoint starts with its magic line, then the scenario as a length-prefixed string.
-python3 - "$ck" "$work/scenario.json" <<'PY'
-import struct, sys
-with open(sys.argv[1], "rb") as f:
-    magic = f.readline()
-    if magic != b"icedrill-checkpoint 1\n":
-        sys.exit(f"threads.sh: {sys.argv[1]} is not an icedrill checkpoint")
-    n = struct.unpack("<Q", f.read(8))[0]
-    open(sys.argv[2], "wb").write(f.read(n))
-PY
+python3 "$here/../scripts/checkpoint-scenario.py" "$ck" "$work/scenario.json"
 t0=$("$ICEDRILL" simulate -s "$work/scenario.json" -o "$work/probe.h5" --restart "$ck" --stop-time 0 --json 2>/dev/null |
      python3 -c "import json,sys; print(json.load(sys.stdin)['simulated_time_s'])")
 stop=$(python3 -c "print($t0 + $window)")

@@ -321,7 +321,8 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
 
   // A checkpoint is written at the end of a thermal step, where the followed freeze thaws
   // too, so the heat side meets the thawed contacts at a step boundary.
-  if (opt.thaw && !opt.restart.empty()) {
+  const bool thaw_all = opt.thaw && !opt.restart.empty();
+  if (thaw_all) {
     const double inf = std::numeric_limits<double>::infinity();
     sum.thawed += dem.thaw(-inf, inf);
   }
@@ -458,7 +459,7 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const double cpu0 = cpu_now();
   const std::int64_t rebuilds0 = dem.rebuilds();
   bool ckpt_due = false;
-  const bool follow = sc.bed.freeze && sc.bed.freeze_follow && !opt.thaw;
+  const bool follow = sc.bed.freeze && sc.bed.freeze_follow && !thaw_all;
   const DrillMotion motion(bed_top + sc.drill.start_gap, sc.phases);
   // Where the last thaw left the limit (a restart's checkpoint comes after its step's thaw).
   double thaw_limit = follow ? followed_freeze_limit(sc, motion, dem.time()) : 0.0;

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """compare.py LABEL T0: the plain and the --thaw continuation of one checkpoint over the same window.
 Mean torque and force over the window with a standard error from 0.5-s block means, the
-difference of the two, drive work over the window, and each lane's 80-s-style temperatures
-at the window's end (bit and sample) from the --json summaries."""
+difference of the two, drive work over the window, and each lane's bit and collected-sample
+temperatures at the window's end from the --json summaries."""
 import csv, json, statistics, sys
 
 label = sys.argv[1]
@@ -32,7 +32,7 @@ for mode in ("plain", "thaw"):
         d[key + "_se"] = statistics.stdev(b) / len(b) ** 0.5
     d["work_J"] = w[-1]["work"] - r0["work"]
     d["frozen"] = s.get("frozen_particles"); d["thawed"] = s.get("thawed_particles")
-    d["loop_wall_s"] = s.get("loop_time_s", s.get("wall_time_s"))
+    d["loop_wall_s"] = s["loop_time_s"]
     lanes = s.get("lanes", [])
     d["bit_c"] = [l.get("bit_temperature_c") for l in lanes]
     d["sample_c"] = [l.get("sample_mean_temperature_c") for l in lanes]
@@ -42,7 +42,6 @@ p, t = res["plain"], res["thaw"]
 print(f"{label}: t = {p['t0']:.3f}-{p['t1']:.3f} s, depth {p['depth0_mm']:.2f}-{p['depth1_mm']:.2f} mm; "
       f"frozen at the checkpoint {t['frozen']}, thawed {t['thawed']}")
 for key in ("torque", "force"):
-    diff = t[key] - p[key]
     se = (t[key + "_se"] ** 2 + p[key + "_se"] ** 2) ** 0.5
     print(f"  {key}: frozen {p[key]:.5g} +- {p[key+'_se']:.2g}, thawed {t[key]:.5g} +- {t[key+'_se']:.2g}; "
           f"frozen/thawed - 1 = {100*(p[key]/t[key]-1):+.1f} % (+- {100*se/t[key]:.1f} %)")

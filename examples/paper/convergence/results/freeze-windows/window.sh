@@ -7,14 +7,8 @@
 set -euo pipefail
 ck=$1; label=$2; stop=$3
 bin=${ICEDRILL:-icedrill}
-python3 - "$ck" "$label.json" <<'PY'
-import struct, sys
-b = open(sys.argv[1], 'rb').read(1 << 20)
-m = b"icedrill-checkpoint 1\n"
-assert b.startswith(m)
-n = struct.unpack_from('<Q', b, len(m))[0]
-open(sys.argv[2], 'wb').write(b[len(m) + 8:len(m) + 8 + n])
-PY
+here=$(cd "$(dirname "$0")" && pwd)
+python3 "$here/../../../../../scripts/checkpoint-scenario.py" "$ck" "$label.json"
 for mode in plain thaw; do
   extra=""; [ $mode = thaw ] && extra="--thaw"
   start=$(date -u +%FT%TZ)
