@@ -176,6 +176,7 @@ DrillView Dem::drill_view() const {
 }
 
 void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
+  complete_kick();
   for (std::size_t i = 0; i < p_.size(); ++i) {
     p_.frozen[i] = frozen[i];
     if (frozen[i]) {
@@ -193,6 +194,7 @@ void Dem::set_frozen(std::span<const std::uint8_t> frozen) {
 }
 
 std::size_t Dem::thaw(double z_min, double radius) {
+  complete_kick();
   std::size_t freed = 0;
   for (std::size_t i = 0; i < p_.size(); ++i)
     if (p_.frozen[i] && !in_far_field(p_.x[i], p_.y[i], p_.z[i], z_min, radius)) {
@@ -323,6 +325,7 @@ void Dem::flag_live_histories() {
 }
 
 void Dem::reset_at_rest() {
+  complete_kick();
   for (auto* v : {&p_.vx, &p_.vy, &p_.vz, &p_.wx, &p_.wy, &p_.wz})
     std::fill(v->begin(), v->end(), 0.0);
   for (auto* v : {&nb_shear_, &wall_shear_, &floor_shear_, &mesh_shear_})
@@ -363,6 +366,7 @@ void Dem::reorder() {
 }
 
 std::size_t Dem::remove(std::span<const std::uint8_t> drop) {
+  complete_kick();
   const std::size_t n = p_.size();
   if (drop.size() != n)
     throw core::InternalError("Dem::remove: " + std::to_string(drop.size()) + " flags for " +
@@ -1229,44 +1233,72 @@ void Dem::compute_forces(bool book_heat) {
   totals_ = tot;
 }
 
-void Dem::step() {
+void Dem::complete_kick() {
+  if (!kick_pending_) return;
+  kick_pending_ = false;
+  const double h = 0.5 * s_.dt, g = s_.gravity;
+  const std::uint8_t* fr = p_.frozen.data();
+#pragma omp parallel num_threads(s_.threads)
+  for (auto [i, i1] = owned_range(omp_get_thread_num()); i < i1; ++i)
+    if (!fr[i]) half_kick(p_, i, h, g);
+}
+
+void Dem::step(bool defer_kick) {
   // Only the free prefix [0, na_) moves (owned_range splits it between the threads).
   const double dt = s_.dt, h = 0.5 * dt, g = s_.gravity;
-  bool moved = false;  // some particle moved more than skin/2 since the last list build
-  {
+  // The closing half kick of the step before, when it was deferred: applied first, with the
+  // forces that step left (nothing ran in between), then this step's opening one.
+  const bool pending = kick_pending_;
+  kick_pending_ = false;
+  // One pass: half kick (with the deferred one before it), drift, the rebuild criterion and
+  // the packed copies the pair loop reads (valid unless the list is rebuilt, which may
+  // re-order the particles). The kicks round as half_kick does.
+  auto drift = [&]<bool kTwice>() {
     double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
     double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
     double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
+    const double *fx = p_.fx.data(), *fy = p_.fy.data(), *fz = p_.fz.data();
+    const double *tx = p_.tx.data(), *ty = p_.ty.data(), *tz = p_.tz.data();
+    const double *im = p_.inv_mass.data(), *ii = p_.inv_inertia.data();
     const double* r = p_.radius.data();
     const double *x0 = x0_.data(), *y0 = y0_.data(), *z0 = z0_.data();
     const std::uint8_t* fr = p_.frozen.data();
     double* __restrict pos = pos_.data();
     double* __restrict vel = vel_.data();
     const double lim2 = 0.25 * s_.skin * s_.skin;
-    // One pass: half kick, drift, the rebuild criterion and the packed copies the pair loop
-    // reads (valid unless the list is rebuilt, which may re-order the particles).
-#pragma omp parallel num_threads(s_.threads) reduction(|| : moved)
+    bool any = false;
+#pragma omp parallel num_threads(s_.threads) reduction(|| : any)
     for (auto [i, i1] = owned_range(omp_get_thread_num()); i < i1; ++i) {
+      double xi = x[i], yi = y[i], zi = z[i];
+      double vxi = vx[i], vyi = vy[i], vzi = vz[i], wxi = wx[i], wyi = wy[i], wzi = wz[i];
       if (!fr[i]) {
-        half_kick(p_, i, h, g);
-        x[i] += dt * vx[i];
-        y[i] += dt * vy[i];
-        z[i] += dt * vz[i];
+        const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i], az = h * (fz[i] * im[i] - g);
+        const double bx = h * tx[i] * ii[i], by = h * ty[i] * ii[i], bz = h * tz[i] * ii[i];
+        if constexpr (kTwice) {
+          vxi += ax, vyi += ay, vzi += az, wxi += bx, wyi += by, wzi += bz;
+        }
+        vxi += ax, vyi += ay, vzi += az, wxi += bx, wyi += by, wzi += bz;
+        xi += dt * vxi, yi += dt * vyi, zi += dt * vzi;
+        x[i] = xi, y[i] = yi, z[i] = zi;
+        vx[i] = vxi, vy[i] = vyi, vz[i] = vzi, wx[i] = wxi, wy[i] = wyi, wz[i] = wzi;
       }
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      moved = moved || dx * dx + dy * dy + dz * dz > lim2;
-      pos[4 * i] = x[i];
-      pos[4 * i + 1] = y[i];
-      pos[4 * i + 2] = z[i];
+      const double dx = xi - x0[i], dy = yi - y0[i], dz = zi - z0[i];
+      any |= dx * dx + dy * dy + dz * dz > lim2;
+      pos[4 * i] = xi;
+      pos[4 * i + 1] = yi;
+      pos[4 * i + 2] = zi;
       pos[4 * i + 3] = r[i];
-      vel[6 * i] = vx[i];
-      vel[6 * i + 1] = vy[i];
-      vel[6 * i + 2] = vz[i];
-      vel[6 * i + 3] = wx[i];
-      vel[6 * i + 4] = wy[i];
-      vel[6 * i + 5] = wz[i];
+      vel[6 * i] = vxi;
+      vel[6 * i + 1] = vyi;
+      vel[6 * i + 2] = vzi;
+      vel[6 * i + 3] = wxi;
+      vel[6 * i + 4] = wyi;
+      vel[6 * i + 5] = wzi;
     }
-  }
+    return any;
+  };
+  const bool moved =  // some particle moved more than skin/2 since the last list build
+      pending ? drift.template operator()<true>() : drift.template operator()<false>();
   packed_active_ = true;
   if (moved) {
     if (s_.reorder_every > 0 && (rebuilds_ % s_.reorder_every) == 0)
@@ -1275,12 +1307,8 @@ void Dem::step() {
       build_lists();
   }
   compute_forces(true);
-  {
-    const std::uint8_t* fr = p_.frozen.data();
-#pragma omp parallel num_threads(s_.threads)
-    for (auto [i, i1] = owned_range(omp_get_thread_num()); i < i1; ++i)
-      if (!fr[i]) half_kick(p_, i, h, g);
-  }
+  kick_pending_ = true;
+  if (!defer_kick) complete_kick();
   ++step_;
   work_ += totals_.drill_power * dt;
   if (s_.accumulate_heat) {
@@ -1293,6 +1321,7 @@ void Dem::step() {
 }
 
 void Dem::take_thermal(ThermalStepInput& out) {
+  complete_kick();
   const double dt = s_.dt;
   const double span = static_cast<double>(heat_steps_) * dt;
   out.dt = span;
@@ -1351,6 +1380,8 @@ PairExchange Dem::pair_heat(std::int32_t i, std::size_t k) const {
 }
 
 void Dem::save(std::ostream& o) const {
+  if (kick_pending_)
+    throw core::InternalError("a checkpoint was asked for between the halves of a step's kick");
   // The file keeps the entries' heat sums interleaved, 5 per entry (∫a dt, then the four
   // power channels), as every checkpoint version has.
   const std::vector<double> nb_heat = [&] {
@@ -1386,6 +1417,7 @@ void Dem::save(std::ostream& o) const {
 }
 
 void Dem::load(std::istream& in) {
+  kick_pending_ = false;
   std::uint64_t magic = 0;
   read_pod(in, magic);
   if (magic != kStateV1 && magic != kStateV2)

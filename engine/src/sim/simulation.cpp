@@ -463,8 +463,19 @@ RunSummary run_simulation(const Scenario& sc, const RunOptions& opt) {
   const DrillMotion motion(bed_top + sc.drill.start_gap, sc.phases);
   // Where the last thaw left the limit (a restart's checkpoint comes after its step's thaw).
   double thaw_limit = follow ? followed_freeze_limit(sc, motion, dem.time()) : 0.0;
+  // Whether anything below reads or changes the particles after step s; when nothing does,
+  // the step leaves its closing half kick to the next one (Dem::step).
+  auto observed = [&](std::int64_t s) {
+    const bool thermal_end = hc && s % substeps == 0;
+    return thermal_end || s % every_series == 0 || s == total_steps ||
+           (follow && !hc &&
+            followed_freeze_limit(sc, motion, static_cast<double>(s) * dem.settings().dt) <
+                thaw_limit) ||
+           (every_snap > 0 && s % every_snap == 0) || s == ckpt_step ||
+           (every_ckpt > 0 && s % every_ckpt == 0) || ckpt_due;
+  };
   for (std::int64_t k = first; k < total_steps; ++k) {
-    dem.step();
+    dem.step(!observed(dem.step_count() + 1));
     const StepTotals& tt = dem.totals();
     rec.force_sum += tt.drill_force_z;
     rec.torque_sum += tt.drill_torque;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -92,14 +93,28 @@ class Dem {
   Dem(Particles particles, const Material& soil, const Material& drill_material,
       DampingModel damping, DemSettings settings, ContainerSettings container, DrillSettings drill);
 
-  // Advances one step of dt.
-  void step();
+  // Advances one step of dt. With `defer_kick` the step's closing half kick is left to the
+  // next step(), whose first pass applies it just before its own half kick: the same
+  // operations in the same order, so the trajectory is bit-identical, one pass over the
+  // particles fewer. Only for a step after which nothing reads or changes the particles before
+  // the next step() (totals() and step_count() are complete; particles() asserts that none is
+  // left, the methods that change the particles complete it first).
+  void step(bool defer_kick = false);
   void run(std::int64_t steps) {
-    for (std::int64_t k = 0; k < steps; ++k) step();
+    for (std::int64_t k = 0; k < steps; ++k) step(k + 1 < steps);
   }
+  bool kick_pending() const { return kick_pending_; }
+  // Applies a deferred closing half kick (none left: nothing to do).
+  void complete_kick();
 
-  const Particles& particles() const { return p_; }
-  Particles& mutable_particles() { return p_; }
+  const Particles& particles() const {
+    assert(!kick_pending_);
+    return p_;
+  }
+  Particles& mutable_particles() {
+    complete_kick();
+    return p_;
+  }
   double time() const { return static_cast<double>(step_) * s_.dt; }
   std::int64_t step_count() const { return step_; }
   const StepTotals& totals() const { return totals_; }
@@ -112,7 +127,10 @@ class Dem {
   double work() const { return work_; }  // ∫ drill power dt since t = 0 [J]
   const PairConstants& soil_pair() const { return pp_; }
   const PairConstants& drill_pair() const { return pd_; }
-  void set_gravity(double g) { s_.gravity = g; }
+  void set_gravity(double g) {
+    complete_kick();
+    s_.gravity = g;
+  }
   // Restarts the clock and the work integral at t = 0 (a settled bed becomes a run's start).
   void reset_clock() {
     step_ = 0;
@@ -193,6 +211,7 @@ class Dem {
   // of x from the triangle's plane; a zero normal (degenerate triangle) never rejects.
   std::vector<double> tri_plane_;  // 4 per triangle
   std::int64_t step_ = 0, rebuilds_ = 0;
+  bool kick_pending_ = false;  // the last step's closing half kick not yet applied (step())
   // Particles [0, na_) are free; frozen ones are kept at the end by reorder() (na_ = size
   // when they are not, e.g. none is frozen).
   std::size_t na_ = 0;
