@@ -513,8 +513,12 @@ void Dem::build_lists() {
       hi[2] = std::max(hi[2], p_.z[i]);
       rmax = std::max(rmax, p_.radius[i]);
     }
+    // Cells of the largest cut-off (2 rmax + skin), searched one cell each way: each (z, y)
+    // row of the 3 × 3 × 3 box is one run of the cell-ordered arrays below. (Cells of half
+    // that, two each way, read 0.58 as many candidates but cost more in runs: slower.)
     const double cell = 2.0 * rmax + s_.skin;
     const double inv = 1.0 / cell;
+    constexpr int kReach = 1;
     int nc[3];
     for (int d = 0; d < 3; ++d) nc[d] = std::max(1, std::min(4096, int((hi[d] - lo[d]) * inv) + 1));
     const std::size_t ncell = std::size_t(nc[0]) * nc[1] * nc[2];
@@ -533,6 +537,18 @@ void Dem::build_lists() {
         items[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] =
             static_cast<std::int32_t>(i);
     }
+    // Position and radius in cell order (x, y, z, r per item), and whether each item may pair
+    // with a frozen particle: a candidate run is read front to back.
+    std::vector<double> cpos(4 * n);
+    std::vector<std::uint8_t> cfrozen(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      const std::size_t j = static_cast<std::size_t>(items[q]);
+      cpos[4 * q] = p_.x[j];
+      cpos[4 * q + 1] = p_.y[j];
+      cpos[4 * q + 2] = p_.z[j];
+      cpos[4 * q + 3] = p_.radius[j];
+      cfrozen[q] = p_.frozen[j];
+    }
     // Per-thread lists over contiguous ranges of i, joined in order (deterministic).
     const int T = s_.threads;
     std::vector<std::vector<std::int32_t>> part(T);
@@ -546,35 +562,38 @@ void Dem::build_lists() {
       auto& out = part[t];
       out.reserve((i1 - i0) * 8);
       std::vector<std::int32_t> tmp;
+      const std::int32_t* it = items.data();
+      const double* cp = cpos.data();
+      const std::uint8_t* cf = cfrozen.data();
       for (std::size_t i = i0; i < i1; ++i) {
-        tmp.clear();
         const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i] + s_.skin;
         const bool fi = p_.frozen[i];
+        const std::int32_t si = static_cast<std::int32_t>(i);
         const int cx = cidx(xi, 0), cy = cidx(yi, 1), cz = cidx(zi, 2);
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int z = cz + dz;
-          if (z < 0 || z >= nc[2]) continue;
-          for (int dy = -1; dy <= 1; ++dy) {
-            const int y = cy + dy;
-            if (y < 0 || y >= nc[1]) continue;
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int x = cx + dx;
-              if (x < 0 || x >= nc[0]) continue;
-              const std::size_t c = (std::size_t(z) * nc[1] + y) * nc[0] + x;
-              for (std::int32_t q = cstart[c]; q < cstart[c + 1]; ++q) {
-                const std::int32_t j = items[static_cast<std::size_t>(q)];
-                if (static_cast<std::size_t>(j) <= i) continue;
-                if (fi && p_.frozen[static_cast<std::size_t>(j)]) continue;
-                const double ddx = xi - p_.x[j], ddy = yi - p_.y[j], ddz = zi - p_.z[j];
-                const double cut = ri + p_.radius[j];
-                if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) tmp.push_back(j);
-              }
+        const int x0 = std::max(0, cx - kReach), x1 = std::min(nc[0] - 1, cx + kReach);
+        // Every candidate is written and kept only if it pairs (j > i, not both frozen,
+        // within the cut-off): no branch on the outcome, which is close to random along a run.
+        std::size_t k = 0;
+        for (int z = std::max(0, cz - kReach); z <= std::min(nc[2] - 1, cz + kReach); ++z) {
+          for (int y = std::max(0, cy - kReach); y <= std::min(nc[1] - 1, cy + kReach); ++y) {
+            const std::size_t row = (std::size_t(z) * nc[1] + y) * nc[0];
+            const std::size_t q0 = static_cast<std::size_t>(cstart[row + x0]),
+                              q1 = static_cast<std::size_t>(cstart[row + x1 + 1]);
+            if (tmp.size() < k + (q1 - q0)) tmp.resize(2 * (k + (q1 - q0)));
+            std::int32_t* w = tmp.data();
+            for (std::size_t u = q0; u < q1; ++u) {
+              const std::int32_t j = it[u];
+              const double ddx = xi - cp[4 * u], ddy = yi - cp[4 * u + 1], ddz = zi - cp[4 * u + 2];
+              const double cut = ri + cp[4 * u + 3];
+              w[k] = j;
+              k += static_cast<std::size_t>((j > si) & !(fi & (cf[u] != 0)) &
+                                            (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut));
             }
           }
         }
-        std::sort(tmp.begin(), tmp.end());
-        count[i] = static_cast<std::int32_t>(tmp.size());
-        out.insert(out.end(), tmp.begin(), tmp.end());
+        std::sort(tmp.begin(), tmp.begin() + static_cast<std::ptrdiff_t>(k));
+        count[i] = static_cast<std::int32_t>(k);
+        out.insert(out.end(), tmp.begin(), tmp.begin() + static_cast<std::ptrdiff_t>(k));
       }
     }
     for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
