@@ -288,5 +288,53 @@ TEST(DrillStart, TheDrillStartsClearOfEverySphere) {
   EXPECT_GT(start_contacts(p, g, 0.010 + kR), 0);
 }
 
+// The particles the drill can touch are selected once per list build, and only down to a
+// little below the deepest tip position so far; a sphere far below the bit, which never moves
+// (so the list is never rebuilt), must still be met when the bit gets there: the contact
+// starts at the step where a drill set up afresh at that tip position touches it.
+TEST(DrillCandidates, ASphereFarBelowTheBitIsMetWhenTheBitGetsThere) {
+  AugerGeometry g;
+  g.length = 0.03;
+  Particles p;
+  p.add(0.0, 0.0, kR, kR, 3000.0);
+  const double feed = 10.0, omega = 20.0, tip0 = 0.05;  // 48 mm above the sphere's top
+  auto drill_at = [&](double tip, double speed) {
+    DrillSettings d;
+    d.enabled = true;
+    d.mesh = make_auger(g);
+    d.outer_radius = g.outer_radius;
+    d.length = g.length;
+    d.motion = DrillMotion(tip, {{MotionPhase::Kind::kDrill, 1.0, omega, speed}});
+    return d;
+  };
+  ContainerSettings c;
+  c.cylinder = c.floor = false;
+  DemSettings s;
+  s.dt = 0.1 * rayleigh_time(kR, soil());
+  s.gravity = 0;
+  Dem dem(p, soil(), soil(), DampingModel::kCalibrated, s, c, drill_at(tip0, feed));
+  std::int64_t first = -1;
+  for (std::int64_t k = 1; k <= 10000 && first < 0; ++k) {
+    dem.step();
+    if (dem.totals().drill_contacts > 0) first = k;
+  }
+  ASSERT_GT(first, 0) << "the bit passed the sphere without touching it";
+  EXPECT_EQ(dem.rebuilds(), 1);  // the sphere never moved before: no list build selected it
+  // A drill set up at the tip position (and angle) of step `first` touches the sphere, one
+  // set up at that of the step before does not.
+  const DrillMotion run(tip0, {{MotionPhase::Kind::kDrill, 1.0, omega, feed}});
+  auto touches_at = [&](std::int64_t k) {
+    const DrillState st = run.at(static_cast<double>(k) * s.dt);
+    DrillSettings d = drill_at(st.tip_z, 0.0);
+    // The same angle: a dwell-free start turned by the run's angle at that step.
+    d.motion = DrillMotion(st.tip_z, {{MotionPhase::Kind::kDrill, 1.0, omega, 0.0}});
+    DemSettings s0 = s;
+    s0.dt = st.angle / omega;  // the construction evaluates the forces at t = dt
+    return Dem(p, soil(), soil(), DampingModel::kCalibrated, s0, c, d).totals().drill_contacts;
+  };
+  EXPECT_GT(touches_at(first), 0);
+  EXPECT_EQ(touches_at(first - 1), 0);
+}
+
 }  // namespace
 }  // namespace icedrill::engine

@@ -208,23 +208,38 @@ std::size_t Dem::thaw(double z_min, double radius) {
   return freed;
 }
 
+double Dem::drill_reach_floor() const {
+  // Quantised to steps of a fifth of the drill's radius below the deepest tip position so far
+  // (a function of the time alone, so that a restart selects what the run had selected).
+  const double dz = 0.2 * d_.outer_radius;
+  const double deepest = d_.motion.deepest_until(static_cast<double>(step_ + 1) * s_.dt);
+  return dz * std::floor(deepest / dz) - dz;
+}
+
 void Dem::find_body_candidates() {
   // Particles that can touch the container or the drill before the next list build: a
   // particle moves less than skin/2 between builds, and the drill's axis is fixed, so one
-  // within r + skin of a wall or of the drill's bounding cylinder now is a candidate; the
-  // others cannot touch anything but particles until the next build (their wall and drill
-  // history was cleared while they were still candidates).
+  // within r + skin of a wall or of the drill's bounding cylinder at the build is a
+  // candidate; the others cannot touch anything but particles until the next build (their
+  // wall and drill history was cleared while they were still candidates). Positions are those
+  // of the build (x0_), so that a restart, or a selection between builds, gives the same set.
+  // Below the drill: a particle whose top (plus the skin) is below drill_reach_floor() cannot
+  // touch the drill while the tip stays above that floor, and step() selects again whenever
+  // the floor moves (the tip is never below it). A particle below it never touched the drill:
+  // that would have kept it above.
   body_cand_.clear();
   const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
   const double margin = s_.skin;
+  cand_floor_z_ = drill_on ? drill_reach_floor() : 0.0;
   for (std::size_t i = 0; i < na_; ++i) {
     if (p_.frozen[i]) continue;
     const double r = p_.radius[i] + margin;
     bool near = false;
-    if (c_.cylinder) near |= c_.radius - std::hypot(p_.x[i], p_.y[i]) < r;
-    if (c_.floor) near |= p_.z[i] - c_.floor_z < r;
+    if (c_.cylinder) near |= c_.radius - std::hypot(x0_[i], y0_[i]) < r;
+    if (c_.floor) near |= z0_[i] - c_.floor_z < r;
     if (drill_on)
-      near |= std::hypot(p_.x[i] - d_.axis_x, p_.y[i] - d_.axis_y) < d_.outer_radius + r;
+      near |= std::hypot(x0_[i] - d_.axis_x, y0_[i] - d_.axis_y) < d_.outer_radius + r &&
+              z0_[i] + r >= cand_floor_z_;
     if (near) body_cand_.push_back(static_cast<std::int32_t>(i));
   }
 }
@@ -1324,6 +1339,8 @@ void Dem::step(bool defer_kick) {
       reorder();
     else
       build_lists();
+  } else if (d_.enabled && !d_.mesh.triangles.empty() && drill_reach_floor() != cand_floor_z_) {
+    find_body_candidates();  // the drill went deeper: the column below it comes in
   }
   compute_forces(true);
   kick_pending_ = true;

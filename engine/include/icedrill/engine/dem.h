@@ -189,6 +189,8 @@ class Dem {
     return {na_ * u / T, na_ * (u + 1) / T};
   }
   void find_body_candidates();
+  // The lowest z a drill candidate's top may reach (find_body_candidates) for this step.
+  double drill_reach_floor() const;
   void find_static_contacts();
 
   struct StaticPair {
@@ -218,6 +220,7 @@ class Dem {
   bool packed_frozen_ = false;  // pos_/vel_ hold the frozen suffix since the last build
   bool packed_active_ = false;  // pos_/vel_ hold the free prefix (set by the drift in step())
   std::vector<std::int32_t> body_cand_;  // free particles near a wall or the drill
+  double cand_floor_z_ = 0.0;            // drill_reach_floor() when body_cand_ was selected
   // What body_pass's phase 0 leaves per candidate for phase 1: the wall and drill forces and
   // torques (6), and with heat the contacts to book (at most 2 walls + kMeshSlots).
   struct BodyDeferred {
