@@ -73,7 +73,7 @@ void expect_same_state(const Dem& a, const Dem& b) {
 TEST(DeferredKick, GivesTheTrajectoryOfStepsThatFinishTheirOwnKick) {
   // Two threads split the fused pass by owned ranges; fewer steps there (a parallel region
   // costs a scheduler slice on a loaded machine), enough for contacts and the split.
-  for (const auto [threads, steps] : {std::pair{1, 2500}, std::pair{2, 400}}) {
+  for (const auto& [threads, steps] : {std::pair{1, 2500}, std::pair{2, 400}}) {
     SCOPED_TRACE(threads);
     Dem a = heap(threads), b = heap(threads);
     for (int k = 0; k < steps; ++k) a.step();
@@ -81,7 +81,9 @@ TEST(DeferredKick, GivesTheTrajectoryOfStepsThatFinishTheirOwnKick) {
     for (int k = 0; k < steps / 2; ++k) b.step(k % 97 != 0);
     b.run(steps - steps / 2);
     EXPECT_FALSE(b.kick_pending());
-    if (threads == 1) ASSERT_GT(a.rebuilds(), 2);  // the particles moved: rebuilds, re-ordering
+    if (threads == 1) {
+      ASSERT_GT(a.rebuilds(), 2);  // the particles moved: rebuilds, re-ordering
+    }
     ASSERT_GT(a.totals().pair_contacts, 20);
     ASSERT_GT(a.totals().wall_contacts, 0);
     expect_same_state(a, b);
