@@ -45,14 +45,26 @@ using binio::read_vec;
 using binio::write_pod;
 using binio::write_vec;
 
-// Velocity Verlet's half kick of particle i: v += h (F/m − g ẑ), ω += h T/I.
+// What Velocity Verlet's half kick adds to particle i's velocity and spin: h (F/m − g ẑ) and
+// h T/I (the one formula for half_kick and the drift pass of Dem::step).
+struct KickIncrement {
+  double vx, vy, vz, wx, wy, wz;
+};
+inline KickIncrement kick_increment(const Particles& p, std::size_t i, double h, double g) {
+  return {h * p.fx[i] * p.inv_mass[i],       h * p.fy[i] * p.inv_mass[i],
+          h * (p.fz[i] * p.inv_mass[i] - g), h * p.tx[i] * p.inv_inertia[i],
+          h * p.ty[i] * p.inv_inertia[i],    h * p.tz[i] * p.inv_inertia[i]};
+}
+
+// Velocity Verlet's half kick of particle i.
 inline void half_kick(Particles& p, std::size_t i, double h, double g) {
-  p.vx[i] += h * p.fx[i] * p.inv_mass[i];
-  p.vy[i] += h * p.fy[i] * p.inv_mass[i];
-  p.vz[i] += h * (p.fz[i] * p.inv_mass[i] - g);
-  p.wx[i] += h * p.tx[i] * p.inv_inertia[i];
-  p.wy[i] += h * p.ty[i] * p.inv_inertia[i];
-  p.wz[i] += h * p.tz[i] * p.inv_inertia[i];
+  const KickIncrement a = kick_increment(p, i, h, g);
+  p.vx[i] += a.vx;
+  p.vy[i] += a.vy;
+  p.vz[i] += a.vz;
+  p.wx[i] += a.wx;
+  p.wy[i] += a.wy;
+  p.wz[i] += a.wz;
 }
 
 // The step totals as checkpoints store them (the layout of format "icedrlc1"; fields added
@@ -136,7 +148,7 @@ Dem::Dem(Particles particles, const Material& soil, const Material& drill_materi
 }
 
 void Dem::init_grid() {
-  if (d_.enabled && !d_.mesh.triangles.empty()) {
+  if (drill_active()) {
     double rmax = 0.0;
     for (double r : p_.radius) rmax = std::max(rmax, r);
     grid_ = MeshGrid(d_.mesh, std::max(2.0 * rmax, 0.001), rmax * 1.0001);
@@ -228,7 +240,7 @@ void Dem::find_body_candidates() {
   // the floor moves (the tip is never below it). A particle below it never touched the drill:
   // that would have kept it above.
   body_cand_.clear();
-  const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
+  const bool drill_on = drill_active();
   const double margin = s_.skin;
   cand_floor_z_ = drill_on ? drill_reach_floor() : 0.0;
   for (std::size_t i = 0; i < na_; ++i) {
@@ -944,7 +956,7 @@ void Dem::body_pass(int phase) {
   const double ca = std::cos(ds.angle), sa = std::sin(ds.angle);
   const double om = ds.omega, feed = ds.feed_speed;
   const double om_roll = s_.drill_rolling_relative ? om : 0.0;
-  const bool drill_on = d_.enabled && !d_.mesh.triangles.empty();
+  const bool drill_on = drill_active();
   const double ax = d_.axis_x, ay = d_.axis_y;
   const PairConstants pd = pd_;
   // Each chunk of candidates keeps its own totals, summed in chunk order afterwards: the
@@ -1291,9 +1303,6 @@ void Dem::step(bool defer_kick) {
     double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
     double *vx = p_.vx.data(), *vy = p_.vy.data(), *vz = p_.vz.data();
     double *wx = p_.wx.data(), *wy = p_.wy.data(), *wz = p_.wz.data();
-    const double *fx = p_.fx.data(), *fy = p_.fy.data(), *fz = p_.fz.data();
-    const double *tx = p_.tx.data(), *ty = p_.ty.data(), *tz = p_.tz.data();
-    const double *im = p_.inv_mass.data(), *ii = p_.inv_inertia.data();
     const double* r = p_.radius.data();
     const double *x0 = x0_.data(), *y0 = y0_.data(), *z0 = z0_.data();
     const std::uint8_t* fr = p_.frozen.data();
@@ -1306,12 +1315,11 @@ void Dem::step(bool defer_kick) {
       double xi = x[i], yi = y[i], zi = z[i];
       double vxi = vx[i], vyi = vy[i], vzi = vz[i], wxi = wx[i], wyi = wy[i], wzi = wz[i];
       if (!fr[i]) {
-        const double ax = h * fx[i] * im[i], ay = h * fy[i] * im[i], az = h * (fz[i] * im[i] - g);
-        const double bx = h * tx[i] * ii[i], by = h * ty[i] * ii[i], bz = h * tz[i] * ii[i];
+        const KickIncrement a = kick_increment(p_, i, h, g);
         if constexpr (kTwice) {
-          vxi += ax, vyi += ay, vzi += az, wxi += bx, wyi += by, wzi += bz;
+          vxi += a.vx, vyi += a.vy, vzi += a.vz, wxi += a.wx, wyi += a.wy, wzi += a.wz;
         }
-        vxi += ax, vyi += ay, vzi += az, wxi += bx, wyi += by, wzi += bz;
+        vxi += a.vx, vyi += a.vy, vzi += a.vz, wxi += a.wx, wyi += a.wy, wzi += a.wz;
         xi += dt * vxi, yi += dt * vyi, zi += dt * vzi;
         x[i] = xi, y[i] = yi, z[i] = zi;
         vx[i] = vxi, vy[i] = vyi, vz[i] = vzi, wx[i] = wxi, wy[i] = wyi, wz[i] = wzi;
@@ -1339,7 +1347,7 @@ void Dem::step(bool defer_kick) {
       reorder();
     else
       build_lists();
-  } else if (d_.enabled && !d_.mesh.triangles.empty() && drill_reach_floor() != cand_floor_z_) {
+  } else if (drill_active() && drill_reach_floor() != cand_floor_z_) {
     find_body_candidates();  // the drill went deeper: the column below it comes in
   }
   compute_forces(true);

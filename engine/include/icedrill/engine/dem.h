@@ -188,6 +188,8 @@ class Dem {
     const std::size_t T = static_cast<std::size_t>(s_.threads), u = static_cast<std::size_t>(t);
     return {na_ * u / T, na_ * (u + 1) / T};
   }
+  // The drill takes part in the contacts (enabled, with a mesh).
+  bool drill_active() const { return d_.enabled && !d_.mesh.triangles.empty(); }
   void find_body_candidates();
   // The lowest z a drill candidate's top may reach (find_body_candidates) for this step.
   double drill_reach_floor() const;
